@@ -274,7 +274,7 @@ def main(argv: list[str] | None = None) -> None:
     print_table(result)
     if args.json:
         with atomic_write(args.json) as fh:
-            json.dump(result, fh, indent=2)
+            json.dump(result, fh, indent=2, allow_nan=False)
         print(f"wrote {args.json}")
 
 

@@ -558,7 +558,7 @@ def _jsonable(obj):
 def write_json(path: Path, payload: dict) -> None:
     """Write `payload` to `path` atomically (a temporary file, then a rename)."""
     with atomic_write(path) as fh:
-        json.dump(payload, fh, indent=2, default=_jsonable)
+        json.dump(payload, fh, indent=2, default=_jsonable, allow_nan=False)
         fh.write("\n")
 
 

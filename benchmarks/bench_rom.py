@@ -119,7 +119,7 @@ def main() -> None:
         out = {"rows": rows, "fit_total_s": fit_total, "run_s": total,
                "pass": {"fit": ok_fit, "rate": ok_rate, "error": ok_err}}  # fmt: skip
         with atomic_write(args.json) as fh:
-            json.dump(out, fh, indent=2)
+            json.dump(out, fh, indent=2, allow_nan=False)
 
 
 if __name__ == "__main__":

@@ -898,7 +898,7 @@ def main(argv: list[str] | None = None) -> int:
     print_report(res)
     if args.json:
         with atomic_write(args.json) as fh:
-            json.dump(res, fh, indent=1, default=str)
+            json.dump(res, fh, indent=1, default=str, allow_nan=False)
             fh.write("\n")
     if args.markdown:
         text = markdown_page(res)

@@ -87,10 +87,16 @@ def build_parser() -> argparse.ArgumentParser:
         description=(
             "Write a BVH take (cm) of a CMU-like body whose arm moves through a known range of "
             "motion (JARM 1995 limits, a shoulder swing cone and a swing-dependent axial "
-            "rotation range, Gaussian measurement noise), and TAKE.truth.json beside it."
+            "rotation range, Gaussian measurement noise), and OUT.truth.json beside it. "
+            "Existing files are kept unless --force."
         ),
     )
-    synth.add_argument("output", metavar="TAKE.bvh", help="the BVH file to write")
+    synth.add_argument(
+        "output", metavar="OUT.bvh", help="the BVH file to write (an output, not an input take)"
+    )
+    synth.add_argument(
+        "--force", action="store_true", help="replace OUT.bvh and its truth if they exist"
+    )
     synth.add_argument("--frames", type=int, default=2400, help="number of frames (2400)")
     synth.add_argument("--fps", type=float, default=120.0, help="frame rate (120)")
     synth.add_argument("--side", choices=["left", "right", "both"], default="right")
@@ -269,8 +275,11 @@ def _cmd_synth(args: argparse.Namespace) -> int:
         rom = dataclasses.replace(SyntheticROM(), sigma=math.radians(args.noise))
         bvh, truth = write_take(
             args.output, rom, args.frames, args.fps, side=args.side, seed=args.seed,
-            exploration=Exploration(style=args.style),
+            exploration=Exploration(style=args.style), overwrite=args.force,
         )  # fmt: skip
+    except FileExistsError as exc:
+        print(f"romkit synth: error: {exc} (--force replaces it)", file=sys.stderr)
+        return 1
     except (OSError, ValueError) as exc:
         print(f"romkit synth: error: {exc}", file=sys.stderr)
         return 1
@@ -338,14 +347,15 @@ def _cmd_grasp(args: argparse.Namespace) -> int:
 
             rom = RomModel.load(args.rom)
         solution = solve_scene(scene, rom=rom)
-        paths = write_results(solution, args.output or scene.output.directory)
-        if solution.success and (args.render or args.plot_cost):
-            from romkit.viz.figures import write_grasp_cost_plot, write_grasp_render
-
-            if args.render:
-                paths["render"] = write_grasp_render(solution, args.render)
-            if args.plot_cost:
-                paths["cost plot"] = write_grasp_cost_plot(solution, args.plot_cost)
+        pictures = {}
+        if args.render:
+            pictures["render (--render)"] = (args.render, _figure("write_grasp_render"))
+        if args.plot_cost:
+            pictures["cost plot"] = (args.plot_cost, _figure("write_grasp_cost_plot"))
+        paths = write_results(
+            solution, args.output or scene.output.directory,
+            render=_figure("write_grasp_render"), pictures=pictures,
+        )  # fmt: skip
     except (OSError, ValueError) as exc:
         print(f"romkit grasp: error: {exc}", file=sys.stderr)
         return 1
@@ -353,6 +363,17 @@ def _cmd_grasp(args: argparse.Namespace) -> int:
     for path in paths.values():
         print(f"wrote {path}")
     return 0 if solution.success else 2
+
+
+def _figure(name: str):
+    """A picture writer of `romkit.viz.figures`, imported when first drawn."""
+
+    def draw(solution, path):
+        from romkit.viz import figures
+
+        return getattr(figures, name)(solution, path)
+
+    return draw
 
 
 def _plot(args: argparse.Namespace, make) -> int:

@@ -106,9 +106,23 @@ def test_shipped_default_model_is_the_fit_of_the_sample_takes():
     rng = np.random.default_rng(1)
     v = rng.uniform([-0.5, 0.0, -0.5, 0.0, -1.0, -0.8, -0.5], [2.5, 2.0, 1.0, 2.4, 1.0, 1.2, 0.3],
                     (300, 7))  # fmt: skip
-    np.testing.assert_allclose(shipped.densities(v), refit.densities(v), rtol=1e-6)
-    np.testing.assert_allclose(shipped.limits.lower, refit.limits.lower, atol=1e-9)
-    np.testing.assert_allclose(shipped.limits.upper, refit.limits.upper, atol=1e-9)
+    # Not bit for bit: the refit runs on whatever numpy/scipy is installed, whose sums,
+    # linear algebra and optimisers round differently (seen: bandwidths 0.2 % and
+    # densities 0.3 % apart, limits 0.0014 deg). Stated tolerances: bandwidths 1 % and
+    # densities 2 % (within the table's own error target of 1 % median, 5 % p99;
+    # benchmarks/README.md), limits 0.02 deg and their intervals 0.05 deg (1/50 and 1/20
+    # of the 1 deg measurement noise of the sample takes).
+    for j in shipped.joints:
+        assert refit.densities_[j].bandwidth_ == pytest.approx(
+            shipped.densities_[j].bandwidth_, rel=0.01
+        ), j
+    want = refit.densities(v)
+    np.testing.assert_allclose(shipped.densities(v), want, rtol=0.02, atol=1e-3 * want.max())
+    lim, ref = shipped.limits, refit.limits
+    np.testing.assert_allclose(lim.lower, ref.lower, atol=np.radians(0.02))
+    np.testing.assert_allclose(lim.upper, ref.upper, atol=np.radians(0.02))
+    np.testing.assert_allclose(lim.lower_interval, ref.lower_interval, atol=np.radians(0.05))
+    np.testing.assert_allclose(lim.upper_interval, ref.upper_interval, atol=np.radians(0.05))
 
 
 def _fibonacci(n: int) -> np.ndarray:

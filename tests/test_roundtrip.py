@@ -7,7 +7,7 @@ import warnings
 
 import numpy as np
 import pytest
-from conftest import SAMPLES, all_shared_bvh, shared
+from conftest import SAMPLES, all_shared_bvh, assert_takes_match, shared
 from scipy.spatial.transform import Rotation
 
 from romkit.io import read_bvh, write_bvh
@@ -109,7 +109,7 @@ def test_sample_take_matches_its_generator(tmp_path):
     gen = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(gen)
     out = gen.main(tmp_path / "reach.bvh")
-    assert out.read_text() == (SAMPLES / "reach.bvh").read_text()
+    assert_takes_match(out, SAMPLES / "reach.bvh", 6)  # write_bvh's default decimals
     m = read_bvh(SAMPLES / "reach.bvh")
     truth = gen.angles_deg(m.times)["RightArm"]
     got = m.rotation("RightArm").as_euler("ZXY", degrees=True)

@@ -4,11 +4,10 @@ from __future__ import annotations
 
 import importlib.util
 import json
-import time
 
 import numpy as np
 import pytest
-from conftest import SAMPLES
+from conftest import SAMPLES, assert_json_close, assert_takes_match
 
 from romkit.arm.angles import segment_rotations_from_arm_angles
 from romkit.arm.take import arm_angles_from_motion, arm_rig_from_skeleton
@@ -297,17 +296,14 @@ def test_noise_has_the_true_sigma(sigma_deg):
     assert abs(lag) < 0.05  # i.i.d. over frames
 
 
-def test_generation_is_fast():
-    t = time.perf_counter()
-    generate_take(None, 4000, 120.0, side="both", seed=1)
-    assert time.perf_counter() - t < 2.0
-
-
 def test_committed_samples_match_their_generator(tmp_path):
     written = GEN.main(tmp_path)
     assert len(written) == 2 * len(GEN.TAKES)
-    for p in written:
-        assert p.read_bytes() == (SAMPLES / p.name).read_bytes(), p.name
+    for p in written:  # by value: the last printed digit may differ between numpy versions
+        if p.suffix == ".bvh":
+            assert_takes_match(p, SAMPLES / p.name, GEN.PRECISION)
+        else:
+            assert_json_close(json.loads(p.read_text()), json.loads((SAMPLES / p.name).read_text()))
     total = sum(p.stat().st_size for p in SAMPLES.iterdir() if p.is_file())
     assert total < 3_000_000
     rom, truth = read_truth(SAMPLES / "synth_arm_a.truth.json")

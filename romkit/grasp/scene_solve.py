@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-import json
 import os
 import warnings
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -19,8 +19,9 @@ from romkit.dofs import ARM_DOF_NAMES
 from romkit.grasp.hand import HandModel
 from romkit.grasp.pipeline import GraspResult, solve_grasp
 from romkit.grasp.scene import Scene
-from romkit.io.atomic import atomic_write
+from romkit.io.atomic import FileSet, write_text
 from romkit.io.bvh_write import write_bvh
+from romkit.io.jsontext import json_text
 from romkit.rom.reference import jarm_1995_limits
 from romkit.skeleton.kinematics import standing_height
 from romkit.skeleton.model import Skeleton
@@ -237,19 +238,74 @@ def grasp_motion(solution: SceneSolution, n_frames: int = REACH_FRAMES) -> Motio
     return Motion(sk, 1 / 60, q, trans, [0], unit="cm", scale=0.01)
 
 
-def write_results(solution: SceneSolution, directory: str | os.PathLike) -> dict[str, Path]:
-    """Write result.json (always) and result.bvh (when a grasp was found), atomically."""
+#: What draws a picture of a solved scene: ``writer(solution, path)``.
+PictureWriter = Callable[["SceneSolution", Path], object]
+
+
+def write_results(
+    solution: SceneSolution,
+    directory: str | os.PathLike,
+    *,
+    render: PictureWriter | None = None,
+    pictures: Mapping[str, tuple[str | os.PathLike, PictureWriter]] | None = None,
+) -> dict[str, Path]:
+    """Write a run's files as one set: result.json, result.bvh and any pictures.
+
+    Parameters
+    ----------
+    solution : SceneSolution
+    directory : str or path-like
+        The output folder (made if missing).
+    render : callable, optional
+        ``render(solution, path)`` draws the posture as PNG: needed when the scene
+        asks for ``output.render`` (`romkit grasp` passes pyvista's).
+    pictures : mapping of str to (path, callable), optional
+        More pictures of the set, by name (``romkit grasp --render/--plot-cost``).
+
+    Returns
+    -------
+    dict of str to Path
+        What was written: ``"json"``, ``"bvh"``, ``"render"`` and the `pictures` names.
+
+    Notes
+    -----
+    result.json is written when ``output.json`` is true (success or not); result.bvh
+    (when ``output.bvh``) and the pictures only when a grasp was found. The files are a
+    set (`romkit.io.atomic.FileSet`): written together, files of the set this run does
+    not write (an earlier run's result.bvh beside a failed run's result.json) are
+    removed, and an error or interrupt leaves the previous set. Outputs must be
+    regular files or new paths.
+    """
     out = Path(directory)
+    o = solution.scene.output
+    targets: dict[str, tuple[Path, Callable[[Path], object]]] = {}
+    text = json_text(result_dict(solution), str(out / "result.json"), indent=2)
+    if o.json:
+        targets["json"] = (out / "result.json", lambda p: write_text(p, text))
+    drawn: dict[str, tuple[Path, PictureWriter]] = {}
+    if o.render is not None:
+        name = o.render
+        if Path(name).name != name or not name.lower().endswith(".png"):
+            raise ValueError(f"output.render: expected a PNG file name, got {name!r}")
+        if render is None:
+            raise ValueError("output.render: no renderer given to write_results(render=...)")
+        drawn["render"] = (out / name, render)
+    for key, (path, writer) in (pictures or {}).items():
+        drawn[key] = (Path(path), writer)
+    if solution.success:
+        if o.bvh:
+            motion = grasp_motion(solution)
+            unit = "m" if solution.body_motion is None else solution.body_motion.unit
+            unit = unit if unit != "custom" else "m"
+            targets["bvh"] = (out / "result.bvh", lambda p: write_bvh(motion, p, unit=unit))
+        for key, (path, writer) in drawn.items():
+            targets[key] = (path, lambda p, w=writer: w(solution, p))
     out.mkdir(parents=True, exist_ok=True)
-    paths = {"json": out / "result.json"}
-    with atomic_write(paths["json"], "w", newline="\n") as fh:
-        fh.write(json.dumps(result_dict(solution), indent=2) + "\n")
-    if solution.success and solution.scene.output.bvh:
-        paths["bvh"] = out / "result.bvh"
-        motion = grasp_motion(solution)
-        unit = "m" if solution.body_motion is None else solution.body_motion.unit
-        write_bvh(motion, paths["bvh"], unit=unit if unit != "custom" else "m")
-    return paths
+    members = [out / "result.json", out / "result.bvh", *(p for p, _ in drawn.values())]
+    with FileSet(members) as files:
+        for path, write in targets.values():
+            files.write(path, write)
+    return {key: path for key, (path, _) in targets.items()}
 
 
 def format_solution(solution: SceneSolution) -> str:

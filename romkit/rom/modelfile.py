@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from romkit.io.atomic import atomic_write
+from romkit.io.jsontext import json_text
 
 __all__ = ["FORMAT", "VERSION", "RomModelFileError", "read_model_file", "write_model_file"]
 
@@ -42,7 +43,8 @@ def write_model_file(
         Numeric arrays (no object dtype).
     """
     head = {"format": FORMAT, "version": VERSION, **header}
-    payload = {"__header__": np.frombuffer(json.dumps(head).encode("utf-8"), dtype=np.uint8)}
+    text = json_text(head, os.fspath(path))
+    payload = {"__header__": np.frombuffer(text.rstrip().encode("utf-8"), dtype=np.uint8)}
     for k, a in arrays.items():
         arr = np.asarray(a)
         if arr.dtype == object:

@@ -26,8 +26,9 @@ import numpy as np
 
 from romkit.arm.angles import ARM_DOF_NAMES
 from romkit.arm.take import arm_rig_from_skeleton, motion_with_arm_angles
-from romkit.io.atomic import atomic_write
+from romkit.io.atomic import FileSet, write_text
 from romkit.io.bvh_write import write_bvh
+from romkit.io.jsontext import json_text
 from romkit.skeleton.motion import Motion
 from romkit.skeleton.rotations import quat_from_euler
 from romkit.synth.body import rest_motion, synthetic_skeleton
@@ -193,6 +194,7 @@ def write_take(
     seed: int = 0,
     exploration: Exploration | None = None,
     precision: int = 4,
+    overwrite: bool = True,
 ) -> tuple[Path, Path]:
     """Generate a take and write it as BVH (cm) with its ``.truth.json``, atomically.
 
@@ -205,6 +207,10 @@ def write_take(
     precision : int
         Decimals of the BVH angles in degrees (4: a resolution of 1.7e-6 rad,
         far below the default noise of 1 deg).
+    overwrite : bool
+        Whether existing files may be replaced (default True); False keeps them and
+        raises `FileExistsError` before writing anything. The two files are written as
+        a set (`romkit.io.atomic.FileSet`): both or neither.
 
     Returns
     -------
@@ -215,10 +221,11 @@ def write_take(
     )
     bvh = Path(path)
     truth["bvh"] = {"file": bvh.name, "unit": "cm", "angle_decimals_deg": int(precision)}
-    write_bvh(motion, bvh, unit="cm", precision=int(precision))
     out = truth_path(bvh)
-    with atomic_write(out, "w", newline="\n") as fh:
-        fh.write(json.dumps(truth, indent=2) + "\n")
+    text = json_text(truth, str(out), indent=2)
+    with FileSet([bvh, out], overwrite=overwrite) as files:
+        files.write(bvh, lambda p: write_bvh(motion, p, unit="cm", precision=int(precision)))
+        files.write(out, lambda p: write_text(p, text))
     return bvh, out
 
 
