@@ -164,7 +164,9 @@ def build_parser() -> argparse.ArgumentParser:
             "Solve the grasp a scene file describes (see docs/scene-format.md): candidate hand "
             "poses around the grasp point, the fingers closed on the object, the swivel angle "
             "of least naturalness cost for each; print every candidate and the winner, and "
-            "write result.json and result.bvh (the reach to the grasp, an animation)."
+            "write result.json and result.bvh (the reach to the grasp, an animation). The "
+            "run's files are one set: all written, with a previous run's ones removed, or "
+            "none (docs/io.md)."
         ),
     )
     grasp.add_argument("scene", metavar="SCENE.yaml", help="the scene file")

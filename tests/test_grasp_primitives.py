@@ -85,18 +85,40 @@ def test_distance_against_dense_sampling(kind):
 
 points3 = st.lists(st.floats(-0.15, 0.15), min_size=3, max_size=3)
 
+#: Rounding of one coordinate: the points lie up to ~1.3 m from the origin, so each carries
+#: an error of eps * 1.3 m (2.9e-16 m); a projection is a few dozen operations on them.
+ROUNDING = 64 * np.finfo(float).eps * 1.3  # 1.8e-14 m
+
+
+def _tolerance(shape, p) -> float:
+    """What the arithmetic allows for a projection of `p` (metres).
+
+    A point at distance ``delta`` from a round shape's centre (sphere) or axis (cylinder,
+    capsule), where every direction is nearest, has its radial direction known to
+    ``ROUNDING / delta`` only, which moves the projection by up to ``radius`` times that:
+    the problem itself is ill-conditioned there, whatever the code. Elsewhere (a box, or
+    points away from the axis) the tolerance is `ROUNDING`.
+    """
+    d = np.asarray(p, float) - shape.center
+    if shape.kind in ("cylinder", "capsule"):
+        d = d - (d @ shape.axis) * shape.axis
+    elif shape.kind != "sphere":
+        return ROUNDING
+    return ROUNDING * (1.0 + shape.radius / max(float(np.linalg.norm(d)), 1e-300))
+
 
 @settings(max_examples=200, deadline=None)
 @given(kind=st.sampled_from(list(SHAPES)), off=points3)
 def test_closest_point_properties(kind, off):
     shape = SHAPES[kind]
     p = shape.center + np.array(off)
+    tol = _tolerance(shape, p)
     d = float(shape.signed_distance(p))
     q, n = shape.project(p)
-    assert abs(float(shape.signed_distance(q))) < 1e-12
-    assert np.linalg.norm(p - q) == pytest.approx(abs(d), abs=1e-12)
+    assert abs(float(shape.signed_distance(q))) <= tol
+    assert np.linalg.norm(p - q) == pytest.approx(abs(d), abs=tol)
     assert np.linalg.norm(n) == pytest.approx(1.0)
-    np.testing.assert_allclose(q + d * n, p, atol=1e-12)
+    np.testing.assert_allclose(q + d * n, p, atol=tol)
     # a point just outside along the normal projects back onto q
     q2, _ = shape.project(q + 1e-3 * n)
     np.testing.assert_allclose(q2, q, atol=1e-9)

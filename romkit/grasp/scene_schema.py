@@ -267,7 +267,8 @@ class Checker:
         angles = self.vector(d["euler"], sub(key, "euler"), len(seq), f"{len(seq)} angles")
         if angles is None or degrees is None:
             return None
-        return Rotation.from_euler(seq, angles, degrees=degrees).as_matrix()
+        # (3, 3) on every scipy: older ones give (1, 3, 3) for one axis and one angle
+        return Rotation.from_euler(seq, angles, degrees=degrees).as_matrix().reshape(3, 3)
 
     # --------------------------------------------------------------- lengths
     def length(self, value: object, key: str, *, positive: bool = True) -> float | None:

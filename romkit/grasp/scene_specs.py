@@ -186,7 +186,7 @@ class ObjectSpec(_Spec):
         """The object as scene data, metres, orientation as a quaternion ``xyzw``."""
         from scipy.spatial.transform import Rotation
 
-        q = Rotation.from_matrix(self.rotation).as_quat()
+        q = Rotation.from_matrix(np.array(self.rotation)).as_quat()  # a writable copy
         d = {"name": self.name, "shape": self.shape, "position": self.position.tolist()}
         d["orientation"] = {"quaternion": [float(x) for x in q]}
         for k, v in self.params.items():

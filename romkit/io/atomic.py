@@ -266,7 +266,10 @@ class FileSet:
                     os.replace(p, aside)
                     moved.append((p, aside))
             for p, staged in self._written.items():
-                os.replace(staged, p)
+                if self.overwrite:
+                    os.replace(staged, p)
+                else:  # a file that appeared since the check is kept
+                    _rename_no_clobber(str(staged), p)
                 moved.append((staged, p))
         except BaseException:
             for src, dst in reversed(moved):

@@ -46,7 +46,9 @@ def _relative(r_up: np.ndarray, r_fo: np.ndarray, r_ha: np.ndarray) -> dict[str,
     }
     out = {}
     for k, m in mats.items():
-        q = Rotation.from_matrix(m.reshape(-1, 3, 3)).as_quat()
+        flat = m.reshape(-1, 3, 3)
+        # scipy 1.15 and older have no empty Rotation: no frames give no quaternions
+        q = Rotation.from_matrix(flat).as_quat() if len(flat) else np.zeros((0, 4))
         out[k] = q.reshape(m.shape[:-2] + (4,))
     return out
 
