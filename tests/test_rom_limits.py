@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from scipy.integrate import trapezoid  # np.trapezoid is numpy 2 only
 from scipy.stats import norm
 
 from romkit.arm.angles import ARM_DOF_NAMES
@@ -93,7 +94,7 @@ def test_endpoint_log_pdf_matches_direct_computation():
 def test_endpoint_log_pdf_integrates_to_one():
     x = np.linspace(-1.5, 2.0, 20001)
     p = np.exp(endpoint_log_pdf(x, -0.2, 0.9, 0.07))
-    assert np.trapezoid(p, x) == pytest.approx(1.0, abs=1e-9)
+    assert trapezoid(p, x) == pytest.approx(1.0, abs=1e-9)
 
 
 def test_extreme_samples_give_finite_likelihood():
@@ -367,7 +368,7 @@ def test_dwell_log_pdf_matches_direct_and_reduces_to_plain():
     )
     grid = np.linspace(-1.5, 2.0, 20001)
     p = np.exp(endpoint_log_pdf(grid, -0.2, 0.9, 0.07, 0.0, BOUNDS, 0.15, 0.3))
-    assert np.trapezoid(p, grid) == pytest.approx(1.0, abs=1e-9)
+    assert trapezoid(p, grid) == pytest.approx(1.0, abs=1e-9)
     # Far samples stay finite without the outlier floor (log space throughout).
     far = np.array([-1e3, -50.0, 60.0, 1e3])
     assert np.all(np.isfinite(endpoint_log_pdf(far, 0.0, 1.0, 0.01, 0.0, BOUNDS, 0.1, 0.0)))
