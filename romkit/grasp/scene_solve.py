@@ -231,7 +231,7 @@ def grasp_motion(solution: SceneSolution, n_frames: int = REACH_FRAMES) -> Motio
     q = np.zeros((n_frames, 4, 4))
     q[..., 3] = 1.0
     thorax = r.arm.thorax
-    q[:, 0] = Rotation.from_matrix(np.broadcast_to(thorax, (n_frames, 3, 3))).as_quat()
+    q[:, 0] = Rotation.from_matrix(np.repeat(thorax[None], n_frames, axis=0)).as_quat()
     for k, m in enumerate(local, start=1):
         q[:, k] = Rotation.from_matrix(m).as_quat()
     trans = np.broadcast_to(r.arm.shoulder, (n_frames, 1, 3)).copy()
