@@ -6,7 +6,6 @@ import math
 import os
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from romkit.io.atomic import atomic_write
 from romkit.io.units import scale_from_unit
@@ -41,6 +40,8 @@ def euler_from_quat(q: np.ndarray, order: str, degrees: bool = True) -> np.ndarr
         if np.any(bad):
             raise ValueError("a joint without rotation channels has a non-identity rotation")
         return np.zeros((q.shape[0], 0))
+    from scipy.spatial.transform import Rotation  # only when writing: keeps io light
+
     full = order + "".join(a for a in "XYZ" if a not in order)
     rot = Rotation.from_quat(q)
     ang = rot.as_euler(full, degrees=False)

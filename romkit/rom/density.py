@@ -15,7 +15,6 @@ samples kept by `fit`) with ``exact=True``.
 from __future__ import annotations
 
 import numpy as np
-from scipy.stats import vonmises_fisher
 
 from romkit.rom.grid import (
     SwingTwistGrid,
@@ -317,6 +316,8 @@ class SwingTwistDensity:
                                    g.shape)  # fmt: skip
         mu = np.stack([np.sin(th[i]) * np.cos(ph[j]), np.sin(th[i]) * np.sin(ph[j]),
                        np.cos(th[i])], axis=1)  # fmt: skip
+        from scipy.stats import vonmises_fisher  # sampling only: scipy.stats is slow to import
+
         z = vonmises_fisher([0.0, 0.0, 1.0], self.bandwidth_).rvs(n_samples, random_state=rng)
         d = rotate_z_to(np.reshape(z, (n_samples, 3)), mu) @ self.frame_
         tau = ta[k] + rng.vonmises(0.0, self.twist_bandwidth_, n_samples)

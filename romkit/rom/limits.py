@@ -93,9 +93,7 @@ import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
-import emcee
 import numpy as np
-from scipy.optimize import minimize
 from scipy.special import log_ndtr, ndtr
 
 from romkit.arm.angles import ARM_DOF_NAMES
@@ -681,6 +679,8 @@ class EndpointEstimator:
 
         scale = np.r_[0.02 * span, 0.02 * span, 0.3, [1.0] * (post.ndim - 3)]
         simplex = np.vstack([best, best + np.diag(scale)])
+        from scipy.optimize import minimize  # fitting only: loading a model needs neither
+
         res = minimize(
             nll,
             best,
@@ -760,6 +760,8 @@ class EndpointEstimator:
             p0[bad] = ball(0.1 * spread, int(bad.sum()))
             bad = ~np.isfinite(post(p0))
         p0[bad] = t0
+
+        import emcee
 
         moves = [(emcee.moves.DEMove(), 0.9), (emcee.moves.StretchMove(), 0.1)]
         sampler = emcee.EnsembleSampler(nw, nd, post, vectorize=True, moves=moves)

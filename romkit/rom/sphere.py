@@ -7,7 +7,6 @@ standard deviation is about ``1 / sqrt(kappa)`` rad for large ``kappa``).
 from __future__ import annotations
 
 import numpy as np
-from scipy.stats import vonmises_fisher
 
 from romkit.rom.kernels import (
     ConcentrationKDE,
@@ -114,5 +113,7 @@ class SphereKDE(ConcentrationKDE):
         self._check_fitted()
         rng = np.random.default_rng(random_state)
         idx = rng.choice(self.X_.shape[0], size=n_samples, p=self.weights_)
+        from scipy.stats import vonmises_fisher  # sampling only: scipy.stats is slow to import
+
         v = vonmises_fisher([0.0, 0.0, 1.0], self.bandwidth_).rvs(n_samples, random_state=rng)
         return rotate_z_to(np.reshape(v, (n_samples, 3)), self.X_[idx])

@@ -2,11 +2,15 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from romkit.skeleton.model import Skeleton
 from romkit.skeleton.rotations import quat_from_euler
+
+if TYPE_CHECKING:
+    from scipy.spatial.transform import Rotation
 
 __all__ = ["EulerChannels", "Motion"]
 
@@ -186,6 +190,8 @@ class Motion:
 
     def rotation(self, joint: str | int) -> Rotation:
         """Local rotation of one joint over all frames, a `Rotation` of length n_frames."""
+        from scipy.spatial.transform import Rotation  # only when asked: keeps io light
+
         return Rotation.from_quat(self.joint_quaternions(joint))
 
     def local_translations(self) -> np.ndarray:

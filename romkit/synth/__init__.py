@@ -6,27 +6,34 @@ axial rotation range, measurement noise), `Exploration` how an arm explores it,
 ``.truth.json``; `read_truth` reads one back.
 """
 
-from romkit.synth.body import HIPS_HEIGHT, rest_motion, synthetic_skeleton
-from romkit.synth.explore import (
-    EXPLORATION_STYLES,
-    Exploration,
-    explore_arm,
-    latent_signals,
-    positions_from_latent,
-    postures_from_positions,
-    triangle_wave,
-)
-from romkit.synth.rom import DEFAULT_SIGMA, SyntheticROM, default_swing_knots, humerus_direction
-from romkit.synth.take import (
-    IDLE_ARM,
-    TRUNK_SWAY,
-    TRUTH_FORMAT,
-    generate_take,
-    read_truth,
-    synthetic_arm_angles,
-    truth_path,
-    write_take,
-)
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+from romkit._lazy import lazy_exports
+
+if TYPE_CHECKING:
+    from romkit.synth.body import HIPS_HEIGHT, rest_motion, synthetic_skeleton
+    from romkit.synth.explore import (
+        EXPLORATION_STYLES,
+        Exploration,
+        explore_arm,
+        latent_signals,
+        positions_from_latent,
+        postures_from_positions,
+        triangle_wave,
+    )
+    from romkit.synth.rom import DEFAULT_SIGMA, SyntheticROM, default_swing_knots, humerus_direction
+    from romkit.synth.take import (
+        IDLE_ARM,
+        TRUNK_SWAY,
+        TRUTH_FORMAT,
+        generate_take,
+        read_truth,
+        synthetic_arm_angles,
+        truth_path,
+        write_take,
+    )
 
 __all__ = [
     "DEFAULT_SIGMA",
@@ -52,3 +59,38 @@ __all__ = [
     "truth_path",
     "write_take",
 ]
+
+_WHERE = {
+    "body": (
+        "HIPS_HEIGHT",
+        "rest_motion",
+        "synthetic_skeleton",
+    ),
+    "explore": (
+        "EXPLORATION_STYLES",
+        "Exploration",
+        "explore_arm",
+        "latent_signals",
+        "positions_from_latent",
+        "postures_from_positions",
+        "triangle_wave",
+    ),
+    "rom": (
+        "DEFAULT_SIGMA",
+        "SyntheticROM",
+        "default_swing_knots",
+        "humerus_direction",
+    ),
+    "take": (
+        "IDLE_ARM",
+        "TRUNK_SWAY",
+        "TRUTH_FORMAT",
+        "generate_take",
+        "read_truth",
+        "synthetic_arm_angles",
+        "truth_path",
+        "write_take",
+    ),
+}
+
+__getattr__, __dir__ = lazy_exports(__name__, globals(), _WHERE)
