@@ -7,7 +7,8 @@ angle towards its upper limit until the first of the segments it moves touches t
 primitive: the root of ``f(theta) = min over those segments of segment_distance``
 (exact capsule-to-primitive signed distance, `romkit.grasp.contact`), bracketed by a
 scan of ``scan_steps`` angles and refined by bisection, keeping the side with
-``f >= 0`` (so the result is clear of the object by less than 1e-9 m typically). Any
+``f >= 0`` (20 steps: the angle within 5e-8 rad, the result clear of the object by
+less than 1e-8 m typically). Any
 flexion joint, closing or not, whose segments already overlap the object opens
 instead, towards its lower limit, until they are clear. A joint that reaches its limit
 without contact stops there (``reached_limit``). With ``couple_dip`` a finger's PIP
@@ -35,7 +36,6 @@ from romkit.grasp.primitives import Primitive
 
 __all__ = ["HandGrasp", "close_hand"]
 
-_SCAN_ITERATIONS = 6  # distances in the scan within 4**-6 of a segment length (< 20 um)
 _PALM = np.array([n.endswith("metacarpal") and not n.startswith("thumb") for n in SEGMENT_NAMES])
 
 
@@ -73,7 +73,7 @@ class HandGrasp(NamedTuple):
     complete: np.ndarray
 
 
-def _world_distances(hand, primitive, R, p, angles, which, iterations=17):
+def _world_distances(hand, primitive, R, p, angles, which):
     """Distances (M..., len(which)) and contacts of segments `which` for angles (M..., 20)."""
     seg = hand.segments(angles)
     s = seg.start[..., which, :]
@@ -82,7 +82,7 @@ def _world_distances(hand, primitive, R, p, angles, which, iterations=17):
     pw = p[..., None, :]
     s = pw + np.einsum("...ij,...j->...i", Rw, s)
     e = pw + np.einsum("...ij,...j->...i", Rw, e)
-    d, _, on_surface = segment_distance(primitive, s, e, seg.radius[which], iterations)
+    d, _, on_surface = segment_distance(primitive, s, e, seg.radius[which])
     return d, on_surface
 
 
@@ -110,13 +110,13 @@ def _close_level(hand, grasp_type, primitive, R, p, angles, level, scan_steps, b
     seg_of = (which // 3)[None, :] == np.arange(5)[:, None]
     jl, jh = lo[joints], hi[joints]
 
-    def f(theta, base, R_, p_, it=17):
+    def f(theta, base, R_, p_):
         a = np.broadcast_to(base, np.shape(theta)[:-1] + (20,)).copy()
         a[..., joints] = np.where(moves, theta, a[..., joints])
         if coupled:
             dip = joints[1:] + 1
             a[..., dip] = np.clip(DIP_RATIO * a[..., joints[1:]], lo[dip], hi[dip])
-        d, _ = _world_distances(hand, primitive, R_, p_, a, which, it)
+        d, _ = _world_distances(hand, primitive, R_, p_, a, which)
         return np.min(np.where(seg_of, d[..., None, :], np.inf), axis=-1), a
 
     theta0 = angles[:, joints]
@@ -125,7 +125,7 @@ def _close_level(hand, grasp_type, primitive, R, p, angles, level, scan_steps, b
     end = np.where(up, jh, jl)
     steps = np.arange(1, scan_steps + 1) / scan_steps
     grid = theta0[:, None, :] + (end - theta0)[:, None, :] * steps[None, :, None]
-    fg, _ = f(grid, angles[:, None, :], R[:, None], p[:, None], it=_SCAN_ITERATIONS)
+    fg, _ = f(grid, angles[:, None, :], R[:, None], p[:, None])
     crossed = np.where(up[:, None, :], fg <= 0, fg > 0)
     found = crossed.any(axis=1)
     first = np.argmax(crossed, axis=1)
@@ -158,7 +158,7 @@ def close_hand(
     wrist_p: np.ndarray,
     tolerance: float = 1e-3,
     scan_steps: int = 32,
-    bisections: int = 32,
+    bisections: int = 20,
 ) -> HandGrasp:
     """Close the hand of `grasp_type` on `primitive` for one or many wrist poses.
 

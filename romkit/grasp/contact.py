@@ -3,15 +3,32 @@
 A hand segment is the set of points within ``radius`` of the straight segment from
 ``start`` to ``end``; its signed distance to a primitive is
 ``min over the segment of primitive.signed_distance - radius`` (negative when they
-overlap; for overlaps, the deepest point of the segment's axis). For a sphere and a
-capsule this is in closed form. For a cylinder and a box the signed distance of a
-convex shape is a convex function, so its minimum along the segment is bracketed
-exactly by sampling: of 9 equally spaced samples the minimiser lies next to the
-smallest, so each step shrinks the bracket 4-fold; 17 steps leave ``4**-17 = 6e-11`` of
-the segment length (a distance error below 1e-11 m for a finger segment).
+overlap; for overlaps, the deepest point of the segment's axis).
+
+The minimum is found in closed form, without iterating on the distance. For a sphere
+and a capsule it is the closest point to a point or a segment. For a box and a capped
+cylinder the primitive's signed distance along the segment, ``f(t)``, is convex and
+smooth between a few breakpoints, so its minimiser is one of a short list of candidate
+parameters, and the smallest ``f`` over them is the minimum:
+
+* box (in box axes ``x(t) = x0 + t x1``): the ends, the face planes ``x_i = +-h_i`` and
+  the mid-planes ``x_i = 0`` (where ``f`` has kinks), the crossings
+  ``s_i x_i - h_i = s_j x_j - h_j`` (the kinks of ``max_i (|x_i| - h_i)`` inside), and
+  outside, for every set of clamped axes and signs, the minimiser of
+  ``sum (x_i - s_i h_i)**2`` (``f**2`` is that quadratic on each outside piece);
+* cylinder (axial ``h(t)`` linear, radial distance ``r(t)``): the ends, the cap planes
+  ``h = +-H/2`` and ``h = 0``, the two roots of ``r = R``, the closest point to the axis
+  (the side piece), the kinks inside (``r - R = |h| - H/2``, a quadratic), and near a
+  rim (the only piece not in closed form: the distance to the rim circle) a few Newton
+  steps on ``(r - R)**2 + (|h| - H/2)**2``.
+
+Extra candidates only ever give a larger ``f``, so the result is the minimum up to
+rounding (1e-12 m); see the tests, against dense sampling.
 """
 
 from __future__ import annotations
+
+import itertools
 
 import numpy as np
 
@@ -20,9 +37,9 @@ from romkit.grasp.primitives import Primitive
 
 __all__ = ["closest_segment_parameter", "segment_distance"]
 
-_SAMPLES = 9  # per refinement: the bracket shrinks 4-fold
-_ITERATIONS = 17  # 4**-17 = 6e-11 of the segment length
+_NEWTON = 4  # rim pieces: Newton steps on the squared distance to the rim circle
 _EPS = 1e-18
+_TIE = 1e-12  # metres: candidates this close to the minimum are a tie
 
 
 def _segment_point_t(start, end, point):
@@ -47,9 +64,104 @@ def _segment_segment_t(p1, q1, p2, q2):
     return s
 
 
-def closest_segment_parameter(
-    primitive: Primitive, start: np.ndarray, end: np.ndarray, iterations: int = _ITERATIONS
-):
+def _box_candidates(box, start, end):
+    """Candidate parameters (..., 49) on segments for a box (module notes)."""
+    R, h = box.rotation, box.half_extents
+    x0 = (start - box.center) @ R
+    x1 = (end - start) @ R
+    with np.errstate(divide="ignore", invalid="ignore"):
+        inv = 1.0 / x1  # inf for a segment parallel to a face: its crossings drop out
+        cands = [np.zeros(x0.shape[:-1]), np.ones(x0.shape[:-1])]
+        for s in (1.0, -1.0, 0.0):
+            cands += list(np.moveaxis((s * h - x0) * inv, -1, 0))
+        for i, j in ((0, 1), (1, 2), (2, 0)):
+            for si in (1.0, -1.0):
+                for sj in (1.0, -1.0):
+                    a = si * x0[..., i] - h[i] - sj * x0[..., j] + h[j]
+                    b = si * x1[..., i] - sj * x1[..., j]
+                    cands.append(-a / b)
+        for s in itertools.product((1.0, -1.0, 0.0), repeat=3):
+            on = np.array(s) != 0
+            if not on.any():
+                continue
+            a = (x0 - np.array(s) * h)[..., on]
+            b = x1[..., on]
+            cands.append(-np.sum(a * b, axis=-1) / np.sum(b * b, axis=-1))
+    return np.stack(cands, axis=-1)
+
+
+def _roots(a, b, c):
+    """Both real roots of ``a t**2 + 2 b t + c = 0`` (nan where none; linear if a = 0)."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        disc = np.sqrt(b * b - a * c)
+        q = -(b + np.copysign(disc, b))  # stable form
+        lin = np.abs(a) <= 1e-12 * np.maximum(np.abs(b), _EPS)
+        r1 = np.where(lin, -c / (2 * b), q / a)
+        r2 = np.where(lin, np.nan, c / q)
+    return r1, r2
+
+
+def _cylinder_candidates(cyl, start, end):
+    """Candidate parameters (..., 10) on segments for a capped cylinder (module notes)."""
+    ax, R, half = cyl.axis, cyl.radius, cyl.height / 2
+    d0, d1 = start - cyl.center, end - start
+    h0, h1 = d0 @ ax, d1 @ ax
+    p0 = d0 - h0[..., None] * ax
+    p1 = d1 - h1[..., None] * ax
+    aa = np.sum(p1 * p1, axis=-1)
+    ab = np.sum(p0 * p1, axis=-1)
+    bb = np.sum(p0 * p0, axis=-1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        side = np.where(aa > _EPS, -ab / aa, 0.0)
+        cands = [np.zeros_like(h0), np.ones_like(h0), side]
+        cands += [(s - h0) / h1 for s in (half, -half, 0.0)]
+        cands += _roots(aa, ab, bb - R * R)
+        c = R - half
+        for s in (1.0, -1.0):
+            g0, g1 = s * h0 + c, s * h1
+            cands += _roots(aa - g1 * g1, ab - g0 * g1, bb - g0 * g0)
+    return np.stack(cands, axis=-1)
+
+
+def _rim_newton(cyl, start, end, t):
+    """Newton steps from `t` (...) on ``(r - R)**2 + (|h| - H/2)**2``: a rim piece's minimum.
+
+    Started from the best other candidate, which bounds the piece where the minimum is,
+    there the squared distance is convex (the square of a non-negative convex function).
+    """
+    ax, R, half = cyl.axis, cyl.radius, cyl.height / 2
+    d0, d1 = start - cyl.center, end - start
+    h0, h1 = d0 @ ax, d1 @ ax
+    p0 = d0 - h0[..., None] * ax
+    p1 = d1 - h1[..., None] * ax
+    aa = np.sum(p1 * p1, axis=-1)
+    ab = np.sum(p0 * p1, axis=-1)
+    bb = np.sum(p0 * p0, axis=-1)
+    s = np.where(h0 + h1 * t >= 0, 1.0, -1.0)
+    for _ in range(_NEWTON):
+        r = np.sqrt(np.maximum(aa * t * t + 2 * ab * t + bb, _EPS))
+        dr = (aa * t + ab) / r
+        g = (r - R) * dr + (s * (h0 + h1 * t) - half) * s * h1
+        hess = dr * dr + (r - R) * (aa - dr * dr) / r + h1 * h1
+        t = np.clip(t - g / np.where(hess > _EPS, hess, np.inf), 0.0, 1.0)
+    return t
+
+
+def _best(primitive, start, end, t):
+    """Of candidates `t` (..., m), the one of least signed distance, and that distance.
+
+    Ties (within `_TIE` m: a segment parallel to a face or to a cylinder's axis has a
+    flat minimum) go to the smallest ``t``, the start of the flat stretch.
+    """
+    t = np.clip(np.where(np.isfinite(t), t, 0.0), 0.0, 1.0)
+    d = end - start
+    f = primitive.signed_distance(start[..., None, :] + t[..., None] * d[..., None, :])
+    fmin = np.min(f, axis=-1)
+    tie = f <= fmin[..., None] + _TIE
+    return np.min(np.where(tie, t, np.inf), axis=-1), fmin
+
+
+def closest_segment_parameter(primitive: Primitive, start: np.ndarray, end: np.ndarray):
     """Where on each segment the primitive's signed distance is smallest.
 
     Parameters
@@ -57,10 +169,6 @@ def closest_segment_parameter(
     primitive : Primitive
     start, end : ndarray, shape (..., 3)
         Segment endpoints, world coordinates; they broadcast together.
-
-    iterations : int
-        Refinements for a cylinder or box (each 4-fold); fewer give a slightly larger
-        distance (by at most ``4**-iterations`` of the segment length).
 
     Returns
     -------
@@ -73,23 +181,15 @@ def closest_segment_parameter(
     if primitive.kind == "capsule":
         a, b = primitive.endpoints
         return _segment_segment_t(start, end, a, b)
-    d = end - start
-    lo = np.zeros(start.shape[:-1])
-    width = 1.0
-    k = np.arange(_SAMPLES) / (_SAMPLES - 1)
-    for _ in range(iterations):
-        t = lo[..., None] + width * k
-        f = primitive.signed_distance(start[..., None, :] + t[..., None] * d[..., None, :])
-        i = np.argmin(f, axis=-1)
-        lo = np.clip(lo + width * (i - 1) / (_SAMPLES - 1), 0.0, 1.0)
-        width = 2.0 * width / (_SAMPLES - 1)
-        lo = np.minimum(lo, 1.0 - width)
-    t = np.clip(lo[..., None] + width * np.array([0.0, 0.5, 1.0]), 0.0, 1.0)
-    f = primitive.signed_distance(start[..., None, :] + t[..., None] * d[..., None, :])
-    return np.take_along_axis(t, np.argmin(f, axis=-1)[..., None], -1)[..., 0]
+    if primitive.kind == "box":
+        return _best(primitive, start, end, _box_candidates(primitive, start, end))[0]
+    t, f = _best(primitive, start, end, _cylinder_candidates(primitive, start, end))
+    t_rim = _rim_newton(primitive, start, end, t)
+    f_rim = primitive.signed_distance(start + t_rim[..., None] * (end - start))
+    return np.where(f_rim < f - _TIE, t_rim, t)
 
 
-def segment_distance(primitive: Primitive, start, end, radius, iterations: int = _ITERATIONS):
+def segment_distance(primitive: Primitive, start, end, radius):
     """Signed distance of capsule-like segments to a primitive, and where it is reached.
 
     Parameters
@@ -99,8 +199,6 @@ def segment_distance(primitive: Primitive, start, end, radius, iterations: int =
         Segment axis endpoints, world coordinates.
     radius : array-like, shape (...)
         Segment radius (finger thickness / 2), metres; broadcasts with the leading shape.
-    iterations : int
-        As in `closest_segment_parameter`.
 
     Returns
     -------
@@ -112,7 +210,7 @@ def segment_distance(primitive: Primitive, start, end, radius, iterations: int =
         Its closest point on the primitive's surface: the contact point.
     """
     start, end = np.broadcast_arrays(check_points(start, "start"), check_points(end, "end"))
-    t = closest_segment_parameter(primitive, start, end, iterations)
+    t = closest_segment_parameter(primitive, start, end)
     on_segment = start + t[..., None] * (end - start)
     dist = primitive.signed_distance(on_segment) - np.asarray(radius, dtype=float)
     return dist, on_segment, primitive.closest_point(on_segment)
