@@ -251,8 +251,10 @@ def _locate_bad_token(
     return BVHParseError("could not parse the MOTION values", path, first_line)
 
 
-def _parse_motion_block(data: bytes, n_channels: int, first_line: int, path: str) -> np.ndarray:
-    """Parse the data rows after `Frame Time:`.
+def _parse_motion_block(
+    data: bytes, n_channels: int, first_line: int, path: str, start: int = 0
+) -> np.ndarray:
+    """Parse the data rows after `Frame Time:`, ``data[start:]``.
 
     The fast path is `np.loadtxt`, which itself rejects rows whose value count
     changes and tokens that are not numbers; any failure, a wrong column count or a
@@ -266,14 +268,16 @@ def _parse_motion_block(data: bytes, n_channels: int, first_line: int, path: str
         try:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")  # "input contained no data"
-                values = np.loadtxt(io.BytesIO(data), dtype=float, comments=None, ndmin=2)
+                buf = io.BytesIO(data)  # shares `data`'s buffer: no copy of the text
+                buf.seek(start)
+                values = np.loadtxt(buf, dtype=float, comments=None, ndmin=2)
         except ValueError:
             values = None
         if values is not None and values.size == 0:
             values = values.reshape(0, n_channels)
         if values is not None and values.shape[1] == n_channels and np.isfinite(values).all():
             return values
-    return _diagnose_motion_block(data, n_channels, first_line, path)
+    return _diagnose_motion_block(data[start:], n_channels, first_line, path)
 
 
 def _diagnose_motion_block(data: bytes, n_channels: int, first_line: int, path: str) -> np.ndarray:
@@ -501,9 +505,10 @@ def read_bvh(
             spath,
             lineno,
         )
-    data = raw[pos:]
+    del head, lines  # the header is parsed; the text is held once, as `raw`
     n_ch = skel_file.n_channels
-    values = _parse_motion_block(data, n_ch, lineno + 1, spath)
+    values = _parse_motion_block(raw, n_ch, lineno + 1, spath, start=pos)
+    del raw  # parsed: drop the text before building the motion
     if n_ch == 0:
         values = np.zeros((declared, 0))
     found = values.shape[0]

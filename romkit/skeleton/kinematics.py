@@ -208,7 +208,7 @@ def _chain(plan: _Plan, L: np.ndarray, T: np.ndarray, W: np.ndarray, P: np.ndarr
 
 #: Frames processed together: small enough for the working arrays to stay in cache
 #: (and below the allocator's mmap threshold), large enough to amortise Python.
-FK_CHUNK = 1024
+FK_CHUNK = 256
 
 
 def forward_kinematics(motion: Motion, *, end_sites: bool = False, rotations: bool = True) -> Pose:
@@ -249,20 +249,25 @@ def forward_kinematics(motion: Motion, *, end_sites: bool = False, rotations: bo
         if end_sites:
             need[sk.end_site_parents] = True
     plan = _Plan(sk, need)
-    W = np.empty((3, 3, nj, nf))
-    P = np.empty((3, nj, nf))
+    chunk = min(FK_CHUNK, nf)
+    # positions only: the world rotations live one chunk at a time, never the whole take
+    W = np.empty((3, 3, nj, nf if rotations else chunk))
+    P = np.empty((3, nj, chunk))
+    positions = np.empty((nf, nj, 3))
+    n_es = sk.end_site_parents.size if end_sites else 0
+    es = np.empty((nf, n_es, 3))
+    es_par = plan.slot[sk.end_site_parents]
+    es_off = sk.end_site_offsets.T[None, :, :, None]  # (1, 3, E, 1)
     for start in range(0, nf, FK_CHUNK):
         f = slice(start, min(start + FK_CHUNK, nf))
+        n = f.stop - f.start
+        Wf = W[..., f] if rotations else W[..., :n]
         _chain(plan, _local_matrices(motion, f, plan), _local_translations(motion, f, plan),
-               W[..., f], P[..., f])  # fmt: skip
-    if end_sites and sk.end_site_parents.size:
-        par = plan.slot[sk.end_site_parents]
-        off = sk.end_site_offsets.T[:, :, None]  # (3, E, 1)
-        es = P[:, par] + (W[:, :, par] * off[None]).sum(axis=1)  # (3, E, F)
-        es = es.transpose(2, 1, 0)
-    else:
-        es = np.zeros((nf, 0, 3))
-    positions = P[:, plan.slot].transpose(2, 1, 0)
+               Wf, P[..., :n])  # fmt: skip
+        positions[f] = P[:, plan.slot, :n].transpose(2, 1, 0)
+        if n_es:
+            e = P[:, es_par, :n] + (Wf[:, :, es_par] * es_off).sum(axis=1)  # (3, E, n)
+            es[f] = e.transpose(2, 1, 0)
     world = W[:, :, plan.slot].transpose(3, 2, 0, 1) if rotations else None
     return Pose(positions, world, es)
 
