@@ -27,13 +27,24 @@ the infeasible ones); also printed: per feasible candidate, and the SLSQP time o
 scene's feasible candidates only against romkit's time on all of them. Success rates are
 against a dense sweep of phi every 0.05 deg (`dense_sweep`), per candidate.
 
-The example scenes of ``mocap_samples/scenes`` are to be added once they exist.
+Whole commands: ``romkit grasp SCENE -o TMP`` on every example scene of
+``mocap_samples/scenes``, as a user runs it (a new process each time, so the cold start
+and the imports are included), against the baseline
+``python -c "import numpy, scipy.spatial.transform"`` measured in the same run,
+interleaved (baseline, then each command, per round). CPU time (user + system) of the
+child from ``resource.getrusage(RUSAGE_CHILDREN)``, minimum over `--command-repeats`
+rounds. ``romkit info`` of a take is timed beside them. Target: ``romkit grasp mug.yaml``
+at most 1.5x the baseline. ``--commands-only`` runs only this part.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import resource
+import subprocess
+import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -258,6 +269,57 @@ def print_examples(rows: list[dict]) -> None:
               f"{cost:>8} {1000 * r['seconds']:8.1f}")  # fmt: skip
 
 
+#: Whole ``romkit grasp mug.yaml`` at most this many times the import baseline (CPU).
+TARGET_COMMAND_RATIO = 1.5
+BASELINE = "import numpy, scipy.spatial.transform"
+SCENES = Path(__file__).resolve().parents[1] / "mocap_samples" / "scenes"
+
+
+def _child_cpu(cmd: list[str]) -> float:
+    """CPU seconds (user + system) of one child process running `cmd`."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, check=False)
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+
+
+def whole_commands(repeats: int = 5) -> dict:
+    """CPU time of whole commands (cold start included) and of the import baseline."""
+    script = Path(sys.executable).parent / "romkit"  # the entry point a user runs
+    romkit = [str(script)] if script.is_file() else [sys.executable, "-m", "romkit.cli"]
+    take = SCENES.parent / "reach.bvh"
+    with tempfile.TemporaryDirectory() as out:
+        commands = {"baseline": [sys.executable, "-c", BASELINE]}
+        for path in sorted(SCENES.glob("*.yaml")):
+            commands[f"grasp {path.name}"] = romkit + ["grasp", str(path), "-o", out]
+        commands[f"info {take.name}"] = romkit + ["info", str(take)]
+        for cmd in commands.values():  # warm the file cache once
+            _child_cpu(cmd)
+        cpu: dict[str, list[float]] = {name: [] for name in commands}
+        for _ in range(repeats):
+            for name, cmd in commands.items():
+                cpu[name].append(_child_cpu(cmd))
+    base = min(cpu["baseline"])
+    rows = [
+        {"command": name, "cpu_s": min(t), "cpu_median_s": float(np.median(t)),
+         "ratio": min(t) / base}
+        for name, t in cpu.items()
+    ]  # fmt: skip
+    mug = next(r["ratio"] for r in rows if r["command"] == "grasp mug.yaml")
+    return {"repeats": repeats, "rows": rows, "mug_ratio": mug, "target": TARGET_COMMAND_RATIO}
+
+
+def print_commands(r: dict) -> None:
+    print(f"whole commands, CPU s (user+sys) of a new process, min (median) of {r['repeats']}; "
+          f"baseline: python -c \"{BASELINE}\"")  # fmt: skip
+    for row in r["rows"]:
+        print(f"  {row['command']:<28} {row['cpu_s']:7.3f} ({row['cpu_median_s']:.3f})"
+              f" {row['ratio']:6.2f}x")  # fmt: skip
+    ok = r["mug_ratio"] <= r["target"]
+    print(f"target romkit grasp mug.yaml <= {r['target']:g}x the baseline: "
+          f"{r['mug_ratio']:.2f}x {'met' if ok else 'NOT met'}")  # fmt: skip
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--scenes", type=int, default=200)
@@ -266,12 +328,20 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--repeats", type=int, default=3, help="romkit timing repeats per scene")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--json", type=Path, metavar="OUT", help="also write the results here")
+    ap.add_argument("--command-repeats", type=int, default=5, help="rounds of whole commands")
+    ap.add_argument("--commands-only", action="store_true", help="only the whole commands")
     args = ap.parse_args(argv)
-    examples = example_scenes(args.repeats)
-    print_examples(examples)
-    result = run(args)
-    result["example_scenes"] = examples
-    print_table(result)
+    commands = whole_commands(args.command_repeats)
+    print_commands(commands)
+    if args.commands_only:
+        result = {"whole_commands": commands}
+    else:
+        examples = example_scenes(args.repeats)
+        print_examples(examples)
+        result = run(args)
+        result["example_scenes"] = examples
+        result["whole_commands"] = commands
+        print_table(result)
     if args.json:
         with atomic_write(args.json) as fh:
             json.dump(result, fh, indent=2)

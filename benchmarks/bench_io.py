@@ -2,10 +2,12 @@
 
 For each take, this times in one run:
 
-- the *floor*: ``np.fromstring(block, sep=" ")`` of the MOTION block bytes (everything
-  after the ``Frame Time:`` line), already in memory: the cost of parsing the numbers alone
-  (``np.loadtxt`` of the same bytes is shown beside it, for reference);
-- romkit: ``read_bvh`` alone, and ``forward_kinematics(read_bvh(path)).positions``;
+- the *floor*: ``np.loadtxt`` of the MOTION block bytes (everything after the
+  ``Frame Time:`` line), already in memory: the fastest text parse numpy has, the cost of
+  parsing the numbers alone (``np.fromstring(block, sep=" ")``, slower, is shown beside it);
+- romkit: ``read_bvh`` alone (parse), ``forward_kinematics`` alone on the loaded motion
+  (FK), and ``forward_kinematics(read_bvh(path)).positions`` (load+FK); and the peak memory
+  of load+FK (`tracemalloc`) over the size of the take's values array;
 - the peer readers ``pybvh``, ``bvhio`` and ``bvh`` from PyPI, where installed: loading
   alone, and loading plus the world position of every joint at every frame through each
   peer's public API (see `PEER_FK_NOTES`).
@@ -35,6 +37,7 @@ import re
 import statistics
 import sys
 import time
+import tracemalloc
 import warnings
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
@@ -74,6 +77,8 @@ SLOW_SECONDS = 1.0
 TARGET_SPEEDUP = 2.0
 #: romkit loading must take at most this many times the floor.
 TARGET_FLOOR_RATIO = 1.5
+#: Peak memory of romkit's load+FK at most this many times the values array.
+TARGET_MEMORY_RATIO = 4.0
 #: Number of frames and of joints at which positions are compared.
 CHECK_FRAMES = 5
 CHECK_JOINTS = 6
@@ -126,6 +131,7 @@ class Row:
     version: str
     load: Timing | None = None
     load_fk: Timing | None = None
+    fk: Timing | None = None  # FK alone on the loaded take (romkit; peers: load+FK - load)
     ratio: float | None = None  # load+FK / romkit's load+FK
     floor_ratio: float | None = None  # load / floor (romkit only)
     max_abs_diff: float | None = None  # vs romkit, file units
@@ -424,8 +430,8 @@ def bench_file(path: Path, peers: list[Tool], repeats: int | None) -> dict:
     """
     raw = path.read_bytes()
     block = motion_block(raw)
-    floor, values, _ = time_call(lambda: np.fromstring(block, sep=" "), repeats)
-    loadtxt, _, _ = time_call(lambda: np.loadtxt(io.BytesIO(block)), repeats)
+    floor, values, _ = time_call(lambda: np.loadtxt(io.BytesIO(block)), repeats)
+    fromstring, _, _ = time_call(lambda: np.fromstring(block, sep=" "), repeats)
     ref = romkit_reference(path)
     n_frames, n_joints = ref.xyz.shape[:2]
 
@@ -434,6 +440,9 @@ def bench_file(path: Path, peers: list[Tool], repeats: int | None) -> dict:
         raise RuntimeError(f"romkit failed on {path}: {rk.error}")
     rk.ratio = 1.0
     rk.floor_ratio = rk.load.min / floor.min
+    motion = read_bvh(path)
+    rk.fk, _, _ = time_call(lambda: forward_kinematics(motion, rotations=False), repeats)
+    memory = peak_memory_ratio(path, values.nbytes)
     rot = bench_tool(romkit_rotations_tool(), path, ref, repeats, check=False)
     rot.ratio = rot.load_fk.min / rk.load_fk.min
     rows = [rk, rot]
@@ -441,6 +450,9 @@ def bench_file(path: Path, peers: list[Tool], repeats: int | None) -> dict:
         row = bench_tool(tool, path, ref, repeats)
         if row.load_fk is not None:
             row.ratio = row.load_fk.min / rk.load_fk.min
+            if row.load is not None:
+                fk = max(row.load_fk.min - row.load.min, 0.0)
+                row.fk = Timing(fk, max(row.load_fk.median - row.load.median, 0.0), 0)
         rows.append(row)
 
     fk_peers = [r for r in rows[2:] if r.load_fk is not None]
@@ -458,6 +470,11 @@ def bench_file(path: Path, peers: list[Tool], repeats: int | None) -> dict:
             "target": TARGET_FLOOR_RATIO,
             "pass": rk.floor_ratio <= TARGET_FLOOR_RATIO,
         },
+        "peak_memory_over_values": {
+            "value": memory,
+            "target": TARGET_MEMORY_RATIO,
+            "pass": memory <= TARGET_MEMORY_RATIO,
+        },
     }
     return {
         "file": str(path),
@@ -466,10 +483,22 @@ def bench_file(path: Path, peers: list[Tool], repeats: int | None) -> dict:
         "bytes": len(raw),
         "floor_values": int(values.size),
         "floor": floor,
-        "loadtxt": loadtxt,
+        "fromstring": fromstring,
         "rows": rows,
         "targets": targets,
     }
+
+
+def peak_memory_ratio(path: Path, values_nbytes: int) -> float:
+    """Peak memory (`tracemalloc`) of romkit's load+FK over the values array's size."""
+    gc.collect()
+    tracemalloc.start()
+    try:
+        romkit_load_fk(path)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    return peak / values_nbytes
 
 
 def profile_romkit(path: Path, calls: int = 5, top: int = 15) -> str:
@@ -506,18 +535,19 @@ def format_file(result: dict, label: str) -> str:
     lines = [
         f"{label}: {result['frames']} frames, {result['joints']} joints, "
         f"{result['bytes'] / 1e6:.2f} MB, {result['floor_values']} values",
-        f"  {'tool':<12} {'version':<8} {'load s min (med)':>20} {'load+FK s min (med)':>22}"
+        f"  {'tool':<12} {'version':<8} {'load s min (med)':>20} {'FK s min':>9}"
+        f" {'load+FK s min (med)':>22}"
         f" {'vs romkit':>9} {'load/floor':>10} {'max|d| file u.':>14} {'reps':>5}",
     ]
     fl = result["floor"]
     lines.append(
-        f"  {'floor':<12} {'numpy':<8} {_fmt_timing(fl):>20} {'':>22} {'':>9} {'1.00x':>10}"
-        f" {'':>14} {fl.repeats:>5}"
+        f"  {'floor':<12} {'loadtxt':<8} {_fmt_timing(fl):>20} {'':>9} {'':>22} {'':>9}"
+        f" {'1.00x':>10} {'':>14} {fl.repeats:>5}"
     )
-    lt = result["loadtxt"]
+    fs = result["fromstring"]
     lines.append(
-        f"  {'np.loadtxt':<12} {'numpy':<8} {_fmt_timing(lt):>20} {'':>22} {'':>9}"
-        f" {_fmt_ratio(lt.min / fl.min):>10} {'':>14} {lt.repeats:>5}"
+        f"  {'fromstring':<12} {'numpy':<8} {_fmt_timing(fs):>20} {'':>9} {'':>22} {'':>9}"
+        f" {_fmt_ratio(fs.min / fl.min):>10} {'':>14} {fs.repeats:>5}"
     )
     for r in result["rows"]:
         if r.error and r.load is None:
@@ -525,8 +555,10 @@ def format_file(result: dict, label: str) -> str:
             continue
         diff = "ref" if r.tool == "romkit" else _fmt_diff(r.max_abs_diff)
         reps = "/".join(str(t.repeats) for t in (r.load, r.load_fk) if t is not None)
+        fk = "" if r.fk is None else f"{r.fk.min:9.4f}"
         lines.append(
-            f"  {r.tool:<12} {r.version:<8} {_fmt_timing(r.load):>20} {_fmt_timing(r.load_fk):>22}"
+            f"  {r.tool:<12} {r.version:<8} {_fmt_timing(r.load):>20} {fk:>9}"
+            f" {_fmt_timing(r.load_fk):>22}"
             f" {_fmt_ratio(r.ratio):>9} {_fmt_ratio(r.floor_ratio):>10} {diff:>14} {reps:>5}"
         )
         if r.error:
@@ -541,9 +573,15 @@ def format_file(result: dict, label: str) -> str:
             f"({sp['fastest_peer']}): {sp['value']:.2f}x  {_pass(sp['pass'])}"
         )
     lines.append(
-        f"  target: romkit load <= {TARGET_FLOOR_RATIO:g}x the floor: {fr['value']:.2f}x"
-        f"  {_pass(fr['pass'])}"
+        f"  target: romkit load <= {TARGET_FLOOR_RATIO:g}x the floor (np.loadtxt): "
+        f"{fr['value']:.2f}x  {_pass(fr['pass'])}"
     )
+    mr = result["targets"]["peak_memory_over_values"]
+    lines.append(
+        f"  target: peak memory of romkit load+FK <= {TARGET_MEMORY_RATIO:g}x the values array "
+        f"({result['floor_values'] * 8 / 1e6:.1f} MB): {mr['value']:.2f}x  {_pass(mr['pass'])}"
+    )
+    lines.append("  (FK of a peer: its load+FK minus its load)")
     return "\n".join(lines)
 
 
@@ -634,7 +672,11 @@ def main(argv: list[str] | None = None) -> int:
                 "romkit": importlib.metadata.version("romkit"),
                 "peers": status,
                 "fk_notes": {"romkit": romkit_tool().note, **PEER_FK_NOTES},
-                "targets": {"speedup": TARGET_SPEEDUP, "load_over_floor": TARGET_FLOOR_RATIO},
+                "targets": {
+                    "speedup": TARGET_SPEEDUP,
+                    "load_over_floor": TARGET_FLOOR_RATIO,
+                    "peak_memory_over_values": TARGET_MEMORY_RATIO,
+                },
                 "files": results,
             },
         )
