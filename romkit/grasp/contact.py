@@ -101,16 +101,19 @@ def _roots(a, b, c):
     return r1, r2
 
 
-def _cylinder_candidates(cyl, start, end):
-    """Candidate parameters (..., 10) on segments for a capped cylinder (module notes)."""
-    ax, R, half = cyl.axis, cyl.radius, cyl.height / 2
+def _axial_line(cyl, start, end):
+    """Segments in a cylinder's frame: ``h(t) = h0 + h1 t``, ``r(t)**2 = aa t**2 + 2 ab t + bb``."""
     d0, d1 = start - cyl.center, end - start
-    h0, h1 = d0 @ ax, d1 @ ax
-    p0 = d0 - h0[..., None] * ax
-    p1 = d1 - h1[..., None] * ax
-    aa = np.sum(p1 * p1, axis=-1)
-    ab = np.sum(p0 * p1, axis=-1)
-    bb = np.sum(p0 * p0, axis=-1)
+    h0, h1 = d0 @ cyl.axis, d1 @ cyl.axis
+    p0 = d0 - h0[..., None] * cyl.axis
+    p1 = d1 - h1[..., None] * cyl.axis
+    return h0, h1, np.sum(p1 * p1, axis=-1), np.sum(p0 * p1, axis=-1), np.sum(p0 * p0, axis=-1)
+
+
+def _cylinder_candidates(cyl, line):
+    """Candidate parameters (..., 10) on segments for a capped cylinder (module notes)."""
+    R, half = cyl.radius, cyl.height / 2
+    h0, h1, aa, ab, bb = line
     with np.errstate(divide="ignore", invalid="ignore"):
         side = np.where(aa > _EPS, -ab / aa, 0.0)
         cands = [np.zeros_like(h0), np.ones_like(h0), side]
@@ -123,20 +126,14 @@ def _cylinder_candidates(cyl, start, end):
     return np.stack(cands, axis=-1)
 
 
-def _rim_newton(cyl, start, end, t):
+def _rim_newton(cyl, line, t):
     """Newton steps from `t` (...) on ``(r - R)**2 + (|h| - H/2)**2``: a rim piece's minimum.
 
     Started from the best other candidate, which bounds the piece where the minimum is,
     there the squared distance is convex (the square of a non-negative convex function).
     """
-    ax, R, half = cyl.axis, cyl.radius, cyl.height / 2
-    d0, d1 = start - cyl.center, end - start
-    h0, h1 = d0 @ ax, d1 @ ax
-    p0 = d0 - h0[..., None] * ax
-    p1 = d1 - h1[..., None] * ax
-    aa = np.sum(p1 * p1, axis=-1)
-    ab = np.sum(p0 * p1, axis=-1)
-    bb = np.sum(p0 * p0, axis=-1)
+    R, half = cyl.radius, cyl.height / 2
+    h0, h1, aa, ab, bb = line
     s = np.where(h0 + h1 * t >= 0, 1.0, -1.0)
     for _ in range(_NEWTON):
         r = np.sqrt(np.maximum(aa * t * t + 2 * ab * t + bb, _EPS))
@@ -183,8 +180,9 @@ def closest_segment_parameter(primitive: Primitive, start: np.ndarray, end: np.n
         return _segment_segment_t(start, end, a, b)
     if primitive.kind == "box":
         return _best(primitive, start, end, _box_candidates(primitive, start, end))[0]
-    t, f = _best(primitive, start, end, _cylinder_candidates(primitive, start, end))
-    t_rim = _rim_newton(primitive, start, end, t)
+    line = _axial_line(primitive, start, end)
+    t, f = _best(primitive, start, end, _cylinder_candidates(primitive, line))
+    t_rim = _rim_newton(primitive, line, t)
     f_rim = primitive.signed_distance(start + t_rim[..., None] * (end - start))
     return np.where(f_rim < f - _TIE, t_rim, t)
 
