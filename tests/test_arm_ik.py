@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+from scipy.spatial.transform import Rotation
 
 from romkit.arm import (
     ArmModel,
@@ -17,7 +18,7 @@ from romkit.arm import (
     swivel_reference,
     thorax_from_directions,
 )
-from romkit.arm.ik import BLEND_ANGLE
+from romkit.arm.ik import REFERENCE_AXIS, SINGULAR_AXIS
 from romkit.rom.reference import JointLimits, jarm_1995_limits
 
 SIDES = ("left", "right")
@@ -151,45 +152,82 @@ def test_unreachable_targets_report_miss_distance():
     assert np.isfinite(res.angles).all()
 
 
-def test_reference_is_projected_gravity_outside_blend():
+def test_reference_is_down_carried_by_the_smallest_rotation():
+    # independent construction: scipy's rotation about n0 x n by the angle between them
     rng = np.random.default_rng(13)
     n = rng.normal(size=(5000, 3))
     n /= np.linalg.norm(n, axis=1, keepdims=True)
-    far = np.abs(n[:, 1]) < math.cos(BLEND_ANGLE) - 1e-9
-    u, w = swivel_reference(n[far])
-    g = np.array([0.0, -1.0, 0.0])
-    proj = g - (n[far] @ g)[:, None] * n[far]
-    np.testing.assert_allclose(u, proj / np.linalg.norm(proj, axis=1, keepdims=True), atol=1e-12)
-    np.testing.assert_allclose(w, np.cross(n[far], u), atol=1e-12)
-    # at the poles: medial below, forward above
-    u, _ = swivel_reference(np.array([[0, -1.0, 0], [0, 1.0, 0]]))
-    np.testing.assert_allclose(u, [[-1, 0, 0], [0, 0, 1]], atol=1e-12)
+    n = n[n @ SINGULAR_AXIS < math.cos(math.radians(1.0))]
+    k = np.cross(REFERENCE_AXIS, n)
+    angle = np.arctan2(np.linalg.norm(k, axis=1), n @ REFERENCE_AXIS)
+    rot = Rotation.from_rotvec(k / np.linalg.norm(k, axis=1, keepdims=True) * angle[:, None])
+    u, w = swivel_reference(n)
+    np.testing.assert_allclose(u, rot.apply([0.0, -1.0, 0.0]), atol=1e-12)
+    np.testing.assert_allclose(w, np.cross(n, u), atol=1e-12)
+    # horizontal axes: exactly projected gravity, i.e. straight down
+    a = rng.uniform(-np.pi, np.pi, 500)
+    a = a[np.abs(wrap(a + 3 * np.pi / 4)) > 1e-3]  # not at the singular axis itself
+    u, _ = swivel_reference(np.stack([np.cos(a), 0 * a, np.sin(a)], -1))
+    np.testing.assert_allclose(u, np.tile([0.0, -1.0, 0.0], (a.size, 1)), atol=1e-12)
+    # hanging: medial-backward (phi = 45 deg straight back); overhead: lateral-forward
+    u, w = swivel_reference(np.array([[0, -1.0, 0], [0, 1.0, 0]]))
+    np.testing.assert_allclose(u, [-REFERENCE_AXIS, REFERENCE_AXIS], atol=1e-12)
+    np.testing.assert_allclose(np.cos(np.pi / 4) * (u[0] + w[0]), [0, 0, -1.0], atol=1e-12)
+    # at the singular axis itself some perpendicular unit vector is returned
+    u, w = swivel_reference(SINGULAR_AXIS)
+    assert abs(u @ SINGULAR_AXIS) < 1e-12 and abs(np.linalg.norm(u) - 1) < 1e-12
 
 
-def _max_step(u: np.ndarray) -> float:
-    return float(np.max(np.arccos(np.clip(np.sum(u[1:] * u[:-1], axis=-1), -1, 1))))
-
-
-def test_reference_continuous_through_and_around_the_poles():
-    t = np.linspace(-1.2, 1.2, 4801)  # step 5e-4 rad
-    step = t[1] - t[0]
-    up = 0.6 * t + 0.47  # from 14 deg behind vertical (the singular axis is 22 deg behind)
-    lat = 0.5 * np.sin(t) + 0.3 * np.abs(t)  # lateral side, at most 15 deg medial
+def test_reference_continuous_through_hanging_and_overhead():
+    # |du| <= |dn| / cos(theta / 2), theta the axis's angle from REFERENCE_AXIS (the tilt
+    # of the plane plus at most tan(theta / 2) of turning about n per radian of axis motion)
+    t = np.linspace(-1.6, 1.6, 6401)
     paths = {
-        "sagittal, through straight down": np.stack([0 * t, -np.cos(t), np.sin(t)], -1),
-        "coronal, through straight down": np.stack([lat, -np.cos(t), 0 * t + 1e-3], -1),
-        "sagittal, through straight up": np.stack([0 * t, np.cos(up), np.sin(up)], -1),
+        "sagittal, forward through hanging to backward": np.stack(
+            [0 * t, -np.cos(t), np.sin(t)], -1
+        ),
+        "coronal, lateral through hanging to medial": np.stack([np.sin(t), -np.cos(t), 0 * t], -1),
+        "sagittal, forward over the top to backward": np.stack([0 * t, np.cos(t), np.sin(t)], -1),
+        "coronal, lateral over the top to medial": np.stack([np.sin(t), np.cos(t), 0 * t], -1),
     }
-    for tilt in np.radians([5.0, 15.0, 25.0, 29.0]):
-        a = np.linspace(-np.pi, np.pi, 4801)
-        paths[f"circle {tilt:.2f} below"] = np.stack(
-            [np.sin(tilt) * np.cos(a), -np.cos(tilt) * np.ones_like(a), np.sin(tilt) * np.sin(a)],
-            -1,
-        )
+    a = np.linspace(-np.pi, np.pi, 6401)
+    for tilt in np.radians([1.0, 15.0, 30.0, 45.0, 60.0]):
+        for sign, where in ((-1.0, "below"), (1.0, "above")):
+            c = np.stack(
+                [np.sin(tilt) * np.cos(a), sign * np.cos(tilt) + 0 * a, np.sin(tilt) * np.sin(a)],
+                -1,
+            )
+            paths[f"circle {np.degrees(tilt):.0f} deg {where}"] = c
     for name, n in paths.items():
-        n = n / np.linalg.norm(n, axis=-1, keepdims=True)
         u, _ = swivel_reference(n)
-        assert _max_step(u) < 60 * step, name
+        dn = np.arccos(np.clip(np.sum(n[1:] * n[:-1], axis=-1), -1, 1))
+        du = np.arccos(np.clip(np.sum(u[1:] * u[:-1], axis=-1), -1, 1))
+        theta = np.arccos(np.minimum(n[1:] @ REFERENCE_AXIS, n[:-1] @ REFERENCE_AXIS))
+        assert np.all(du <= dn / np.cos(theta / 2) * (1 + 1e-6) + 1e-12), name
+
+
+def test_reference_singular_only_at_its_singular_axis():
+    # a small loop about SINGULAR_AXIS: the reference turns twice about the axis (index 2,
+    # the sphere's Euler characteristic), so the singularity is real and the only one
+    e1 = np.array([0.0, 1.0, 0.0])
+    e2 = np.cross(SINGULAR_AXIS, e1)
+    a = np.linspace(0, 2 * np.pi, 2001)
+    eps = 0.01
+    n = np.cos(eps) * SINGULAR_AXIS + np.sin(eps) * (
+        np.cos(a)[:, None] * e1 + np.sin(a)[:, None] * e2
+    )
+    u, _ = swivel_reference(n)
+    winding = np.sum(wrap(np.diff(np.arctan2(u @ e2, u @ e1)))) / (2 * np.pi)
+    assert abs(abs(winding) - 2) < 1e-6
+    # about any other axis, even the hanging and the overhead arm, it does not turn
+    for c in (np.array([0, -1.0, 0]), np.array([0, 1.0, 0]), REFERENCE_AXIS):
+        f1 = np.cross(c, [0.3, 0.1, 0.9])
+        f1 /= np.linalg.norm(f1)
+        f2 = np.cross(c, f1)
+        n = np.cos(eps) * c + np.sin(eps) * (np.cos(a)[:, None] * f1 + np.sin(a)[:, None] * f2)
+        u, _ = swivel_reference(n)
+        winding = np.sum(wrap(np.diff(np.arctan2(u @ f2, u @ f1)))) / (2 * np.pi)
+        assert abs(winding) < 1e-6
 
 
 def test_phi_continuous_along_motion_through_hanging():

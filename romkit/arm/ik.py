@@ -12,17 +12,22 @@ and ``w = n x u``. So ``phi`` turns right-handedly about the shoulder-to-wrist a
 the side frame*: for a forward reach ``phi = 0`` puts the elbow straight below the axis
 and ``phi > 0`` swings it outwards (laterally) and up, on either arm.
 
-The reference is the thorax's down direction ``g = -y`` (gravity for an upright
-trunk) projected onto the circle's plane, blended near the two poles where that
-projection vanishes: ``u ~ P_n(g + b_low(n) m + b_up(n) f)`` with ``m`` medial
-(``-x``), ``f`` forward (``+z``) and weights rising smoothly (quintic smoothstep) from 0
-when the axis is `BLEND_ANGLE` from straight down (resp. up) to 1 when it is vertical.
-Beyond `BLEND_ANGLE` from vertical the reference is exactly the projected gravity.
-A continuous reference on the whole sphere of axes cannot exist (hairy-ball theorem);
-this one is continuous everywhere except at two axis directions, chosen outside the
-anatomical workspace: about 22 deg medial of straight down in the coronal plane (the
-wrist inside the trunk) and about 22 deg behind straight up (flexion beyond 200 deg).
-For a hanging arm, ``phi = 0`` is the elbow medial and ``phi = +90 deg`` backward.
+The reference is the thorax's down direction ``g = -y`` carried from a fixed axis
+`REFERENCE_AXIS` ``n0`` (horizontal, halfway between lateral and forward) to ``n`` by the
+smallest rotation taking ``n0`` onto ``n``:
+
+    u(n) = g - (n . g) / (1 + n . n0) (n + n0)
+
+So on every horizontal axis ``u = g`` exactly (projected gravity), and ``u`` turns
+smoothly everywhere else, through the hanging arm and overhead alike. A continuous
+reference on the whole sphere of axes cannot exist (hairy-ball theorem); this one is
+smooth everywhere except at the single direction `SINGULAR_AXIS` ``-n0``: horizontal,
+halfway between medial and backward, the wrist inside the upper back, where no recorded
+arm goes (69.8 deg from the nearest of 88,178 frames over every arm-bearing take in the
+shared mocap set; docs/conventions.md). Relative to parallel transport, ``u`` turns about
+``n`` by at most ``tan(theta / 2)`` radians per radian of axis motion, ``theta`` the axis's
+angle from ``n0``. For a hanging arm, ``phi = 0`` puts the elbow medial-backward
+(``-n0``), ``phi = +45 deg`` straight backward; overhead, ``phi = 0`` is lateral-forward.
 """
 
 from __future__ import annotations
@@ -39,7 +44,8 @@ from romkit.arm.angles import (
 from romkit.arm.model import ArmModel
 
 __all__ = [
-    "BLEND_ANGLE",
+    "REFERENCE_AXIS",
+    "SINGULAR_AXIS",
     "IKReason",
     "IKResult",
     "WristPose",
@@ -48,9 +54,11 @@ __all__ = [
     "swivel_reference",
 ]
 
-#: Angle from vertical (radians) inside which the swivel reference is blended.
-BLEND_ANGLE = np.radians(30.0)
-_COS_BLEND = float(np.cos(BLEND_ANGLE))
+#: Side-frame axis ``n0`` from which the swivel reference is carried (lateral-forward).
+REFERENCE_AXIS = np.array([1.0, 0.0, 1.0]) / np.sqrt(2.0)
+#: The one shoulder-wrist direction (side frame) where the reference is undefined.
+SINGULAR_AXIS = -REFERENCE_AXIS
+_N0X, _N0Z = float(REFERENCE_AXIS[0]), float(REFERENCE_AXIS[2])
 _TINY = 1e-12
 #: Targets within this distance (metres) of the reachable shell count as reached:
 #: a straight arm recorded at full reach lands a rounding error beyond it.
@@ -155,26 +163,13 @@ class IKResult:
         return np.array([m.name for m in IKReason])[self.reason]
 
 
-def _smoothstep(t: np.ndarray) -> np.ndarray:
-    t = np.clip(t, 0.0, 1.0)
-    return t * t * t * (10.0 + t * (6.0 * t - 15.0))
-
-
 def _reference(nx: np.ndarray, ny: np.ndarray, nz: np.ndarray) -> tuple[np.ndarray, ...]:
     """Components of ``u`` and ``w = n x u`` for unit axes ``n`` (side frame)."""
-    b_low = _smoothstep((-ny - _COS_BLEND) / (1.0 - _COS_BLEND))
-    b_up = _smoothstep((ny - _COS_BLEND) / (1.0 - _COS_BLEND))
-    rx, ry, rz = -b_low, np.full_like(ny, -1.0), b_up
-    dot = rx * nx + ry * ny + rz * nz
-    ux, uy, uz = rx - dot * nx, ry - dot * ny, rz - dot * nz
-    norm = np.sqrt(ux * ux + uy * uy + uz * uz)
-    bad = norm < _TINY
-    if np.any(bad):  # exactly at one of the two singular axes: any perpendicular
-        dot2 = nx + nz
-        ux = np.where(bad, 1.0 - dot2 * nx, ux)
-        uy = np.where(bad, -dot2 * ny, uy)
-        uz = np.where(bad, 1.0 - dot2 * nz, uz)
-        norm = np.sqrt(ux * ux + uy * uy + uz * uz)
+    den = 1.0 + _N0X * nx + _N0Z * nz  # 1 + n . n0, zero only at SINGULAR_AXIS
+    # exactly at the singular axis (horizontal) any perpendicular will do: g itself
+    f = np.where(den > _TINY, ny / np.where(den > _TINY, den, 1.0), 0.0)
+    ux, uy, uz = f * (nx + _N0X), f * ny - 1.0, f * (nz + _N0Z)
+    norm = np.sqrt(ux * ux + uy * uy + uz * uz)  # 1 up to rounding
     ux, uy, uz = ux / norm, uy / norm, uz / norm
     wx, wy, wz = ny * uz - nz * uy, nz * ux - nx * uz, nx * uy - ny * ux
     return ux, uy, uz, wx, wy, wz
