@@ -26,6 +26,7 @@ is not constant over the take (BVH position channels) keeps position channels.
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -66,12 +67,21 @@ class Rerigged:
 
 
 def with_rest_frame(motion: Motion) -> Motion:
-    """The take with its rest pose (identity rotations) prepended as frame 0.
+    """The take with its rest pose prepended as frame 0.
 
-    Translated joints (position channels) keep their first frame's translation.
+    Every rotation is the identity and every translated joint (position channels) at
+    its skeleton offset, so frame 0 is `romkit.skeleton.kinematics.rest_pose_positions`.
     """
-    q = np.concatenate([np.tile([0.0, 0.0, 0.0, 1.0], (1, motion.n_joints, 1)), motion.quaternions])
-    t = np.concatenate([motion.translations[:1], motion.translations])
+    rest = _rest_frame(motion)
+    return motion.replace(
+        quaternions=np.concatenate([rest.quaternions, motion.quaternions]),
+        translations=np.concatenate([rest.translations, motion.translations]),
+    )
+
+
+def _rest_frame(motion: Motion) -> Motion:
+    q = np.tile([0.0, 0.0, 0.0, 1.0], (1, motion.n_joints, 1))
+    t = motion.skeleton.offsets[motion.translated_joints][None]
     return motion.replace(quaternions=q, translations=t)
 
 
@@ -103,6 +113,7 @@ def rerig(
     unit: str = "cm",
     order: str | None = None,
     seed: int = 0,
+    wrists: tuple[str, str] | None = None,
 ) -> Rerigged:
     """Re-express `motion` on another rig, write it to `path` (BVH) and read it back.
 
@@ -120,6 +131,9 @@ def rerig(
         keep each joint's own (``"ZXY"`` for joints without rotation channels).
     seed : int
         Seed of the random rest rotations and orders.
+    wrists : (str, str), optional
+        The left and right hand joints the twist joints go before or beside; found with
+        `romkit.skeleton.arms.find_arm` by default.
 
     Returns
     -------
@@ -128,9 +142,15 @@ def rerig(
     rng = np.random.default_rng(seed)
     sk = motion.skeleton
     n = sk.n_joints
-    pose = forward_kinematics(motion, end_sites=True)
+    nf = motion.n_frames
+    rest = _rest_frame(motion)
+    both = motion.replace(
+        quaternions=np.concatenate([motion.quaternions, rest.quaternions]),
+        translations=np.concatenate([motion.translations, rest.translations]),
+    )
+    pose = forward_kinematics(both, end_sites=True)  # frame nf: the rest pose
     W, P, E = pose.rotations, pose.positions, pose.end_sites
-    local_t = motion.local_translations()[0]  # (n, 3): each joint's offset from its parent
+    local_t = sk.offsets  # each joint's rest offset from its parent
     C = np.tile(np.eye(3), (n, 1, 1))
     if rest_rotations:
         C = Rotation.random(n, random_state=rng.integers(2**32)).as_matrix()
@@ -145,8 +165,8 @@ def rerig(
     # Twist joints: (parent joint q, hand joint h, share of h's twist about the forearm)
     extra = {"roll": [], "leaf": []}
     if roll or leaf_twist:
-        for side in ("left", "right"):
-            h = find_arm(sk, side).wrist
+        for i, side in enumerate(("left", "right")):
+            h = find_arm(sk, side).wrist if wrists is None else sk.index(wrists[i])
             q = int(sk.parents[h])
             axis = local_t[h] / np.linalg.norm(local_t[h])
             tau = _twist_about(np.swapaxes(W[:, q], -1, -2) @ W[:, h], axis)
@@ -198,8 +218,9 @@ def rerig(
             Wp = joints[p][2]
             L = np.swapaxes(Wp, -1, -2) @ Wk
             t = np.einsum("fji,fj->fi", Wp, Pk - joints[p][3])
-        quats.append(Rotation.from_matrix(L).as_quat())
-        moving = np.ptp(t, axis=0).max() > 1e-9 or old_of.get(k, -1) in translated_src or p < 0
+        quats.append(Rotation.from_matrix(L[:nf]).as_quat())
+        moving = np.ptp(t[:nf], axis=0).max() > 1e-9 or old_of.get(k, -1) in translated_src
+        moving = moving or p < 0
         if order == "random":
             rot_order = ORDERS[rng.integers(len(ORDERS))]
         elif order is not None:
@@ -209,13 +230,13 @@ def rerig(
             rot_order = "".join(c[0] for c in src if c.endswith("rotation")) or "ZXY"
             rot_order = rot_order if len(rot_order) == 3 else "ZXY"
         channels.append((_POS if moving else ()) + tuple(a + "rotation" for a in rot_order))
-        offsets.append(t[0])
+        offsets.append(t[nf])  # the rest pose's
         if moving:
-            trans.append(t)
+            trans.append(t[:nf])
             tj.append(k)
         for e in ends:
             es_parents.append(k)
-            es_offsets.append(np.einsum("ji,j->i", Wk[0], e[0] - Pk[0]))
+            es_offsets.append(np.einsum("ji,j->i", Wk[nf], e[nf] - Pk[nf]))
     new_sk = Skeleton(
         names,
         parents,
@@ -232,7 +253,9 @@ def rerig(
         np.array(tj, dtype=np.intp),
     )
     path = Path(path)
-    write_bvh(new, path, unit=unit, precision=9)
+    with warnings.catch_warnings():  # Euler angles at gimbal lock still give the rotation
+        warnings.filterwarnings("ignore", "Gimbal lock", UserWarning)
+        write_bvh(new, path, unit=unit, precision=9)
     back = read_bvh(path, unit=unit)
     mapping = {sk.names[j]: names[new_of[j]] for j in range(n)}
     return Rerigged(back, mapping, C, path)

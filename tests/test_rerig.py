@@ -1,0 +1,237 @@
+"""Rig invariance on real takes: a take re-expressed on another rig measures the same arm.
+
+`tests/rerig.py` moves every joint of a real take to the same world positions on a
+different rig (bone-aligned rest pose, random rest rotations, twist joints, renamed
+joints, another unit and rotation order), written to BVH and read back. The arm's 7
+angles and swivel angle must not change. Frames: every 10th of each take, after the
+take's own rest pose (all rotations zero) prepended as frame 0, in the original and
+(re-expressed) in the re-rigged take, so a rig whose rest pose is not the original's
+can calibrate on it.
+"""
+
+from __future__ import annotations
+
+import functools
+import warnings
+
+import numpy as np
+import pytest
+from conftest import shared
+from rerig import rerig, with_rest_frame
+
+from romkit.arm.ik import REFERENCE_AXIS
+from romkit.arm.swivel_predict import recorded_swivel
+from romkit.arm.take import arm_angles_from_motion, arm_rig_from_motion
+from romkit.io.reader import read_motion
+from romkit.skeleton.arms import find_arm
+from romkit.skeleton.kinematics import forward_kinematics
+
+#: Every take in ../shared/mocap with two arms (the edge-case clips are byte variants of
+#: ``base_20f.bvh``; ``two_roots.bvh`` has two bodies, the other fixtures no arms).
+ARM_TAKES = (
+    "cmu/01_01.bvh",
+    "cmu/01_01.amc",
+    "cmu/11_01.amc",
+    "cmu/12_01_walk.bvh",
+    "cmu/subject01/01_02.amc",
+    "cmu/subject01/01_03.amc",
+    "cmu/subject01/01_04.amc",
+    "cmu/subject01/01_05.amc",
+    "cmu/subject01/01_06.amc",
+    "cmu/subject03/03_01.amc",
+    "cmu/subject03/03_02.amc",
+    "cmu/subject03/03_03.amc",
+    "cmu/subject03/03_04.amc",
+    "edgecases/base_20f.bvh",
+    "fixtures/bvh_test1.bvh",
+    "fixtures/bvh_test2.bvh",
+    "fixtures/bvh_test3.bvh",
+    "fixtures/standard_skeleton.bvh",
+    "iclone/001_01.bvh",
+    "mixamo/freebvh_mixamo.bvh",
+    "mixamo/mocapbank.bvh",
+    "optitrack/louise.bvh",
+    "optitrack/milad.bvh",
+    "optitrack/walk.bvh",
+)
+#: The CC rig's hand joints (its arms are not detected on the bone-aligned rest pose yet).
+CC_WRISTS = ("CC_Base_L_Hand", "CC_Base_R_Hand")
+NEEDS_CC = "needs issue-10 rig branch: arms of the bone-aligned CC rest pose (iclone)"
+STRIDE = 10
+SIDES = ("left", "right")
+
+VARIANTS = {
+    "unit-order": dict(unit="inch", order="random"),
+    "renamed": dict(rename=True, unit="mm", order="XZY"),
+    "leaf-twist": dict(leaf_twist=True, order="YZX"),
+    "roll-in-chain": dict(roll=True),
+    "rest-rotations": dict(rest_rotations=True, unit="inch"),
+    "bone-aligned": dict(bone_aligned=True, order="ZYX"),
+    "all": dict(
+        rest_rotations=True,
+        bone_aligned=True,
+        roll=True,
+        leaf_twist=True,
+        rename=True,
+        unit="inch",
+        order="random",
+    ),
+}
+#: Takes whose left and right romkit tells apart by name only (the characters face -Z):
+#: with every joint renamed, their arms are given by an explicit mapping.
+NEEDS_MAPPING = ("fixtures/bvh_test1.bvh", "fixtures/standard_skeleton.bvh")
+NEEDS_RIG_MAPPING = (
+    "needs issue-10 rig branch: thorax from both shoulders with a mapping; recorded_swivel(rig=)"
+)
+NEEDS_RIG = {
+    "roll-in-chain": "needs issue-10 rig branch: hand joint with a roll joint inside the chain",
+    "rest-rotations": "needs issue-10 rig branch: calibration pose (rest pose not a T/A-pose)",
+    "bone-aligned": "needs issue-10 rig branch: bone-aligned rest pose calibration",
+    "all": "needs issue-10 rig branch: hand joint + bone-aligned calibration",
+}
+
+
+def wrap(a: np.ndarray) -> np.ndarray:
+    return np.mod(a + np.pi, 2 * np.pi) - np.pi
+
+
+@functools.cache
+def _take(rel: str):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # frame-count and unit notes of some files
+        return read_motion(shared(rel))
+
+
+@functools.cache
+def _sample(rel: str):
+    return with_rest_frame(_take(rel)[::STRIDE])
+
+
+def _rerig(rel: str, variant: str, tmp_path):
+    wrists = CC_WRISTS if rel.startswith("iclone/") else None
+    return rerig(_sample(rel), tmp_path / "rerig.bvh", wrists=wrists, **VARIANTS[variant])
+
+
+@pytest.mark.parametrize("rel", ARM_TAKES)
+def test_rerigged_take_moves_every_joint_the_same(rel, tmp_path):
+    m = _sample(rel)
+    r = _rerig(rel, "all", tmp_path)
+    assert r.motion.unit == "inch" and r.motion.skeleton.n_joints == m.skeleton.n_joints + 4
+    assert not set(r.motion.skeleton.names) & set(m.skeleton.names)  # all renamed
+    a, b = forward_kinematics(m), forward_kinematics(r.motion)
+    idx = [r.motion.skeleton.index(r.names[name]) for name in m.skeleton.names]
+    np.testing.assert_allclose(b.positions[:, idx], a.positions, atol=1e-6, rtol=0)
+    # each joint's world frame is the original's turned by its constant rest rotation
+    rel_rot = np.swapaxes(a.rotations, -1, -2) @ b.rotations[:, idx]
+    np.testing.assert_allclose(rel_rot, np.broadcast_to(r.rest, rel_rot.shape), atol=1e-6)
+    # ... which is not the identity: the rig really differs
+    assert np.min(np.linalg.norm(r.rest - np.eye(3), axis=(1, 2))) > 1e-3
+    # bone-aligned: every joint's longest child bone (in the original) now runs along +Y
+    t0 = m.skeleton.offsets
+    for j in range(m.skeleton.n_joints):
+        offs = [t0[c] for c in m.skeleton.children(j)]
+        offs += list(m.skeleton.end_site_offsets[m.skeleton.end_site_parents == j])
+        main = max(offs, key=np.linalg.norm, default=np.zeros(3))
+        if np.linalg.norm(main) > 1e-9:
+            d = r.rest[j].T @ main / np.linalg.norm(main)
+            np.testing.assert_allclose(d, [0.0, 1.0, 0.0], atol=1e-9)
+
+
+def _cases() -> list:
+    out = []
+    for rel in ARM_TAKES:
+        for variant in VARIANTS:
+            marks = []
+            if rel.startswith("iclone/"):
+                marks = [pytest.mark.xfail(reason=NEEDS_CC, strict=False)]
+            elif variant == "renamed" and rel in NEEDS_MAPPING:
+                marks = [pytest.mark.xfail(reason=NEEDS_RIG_MAPPING, strict=False)]
+            elif variant in NEEDS_RIG:
+                marks = [pytest.mark.xfail(reason=NEEDS_RIG[variant], strict=False)]
+            out.append(pytest.param(rel, variant, marks=marks, id=f"{rel}-{variant}"))
+    return out
+
+
+@functools.cache
+def _measured(rel: str, side: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    m = _sample(rel)
+    rec = recorded_swivel(m, side)
+    return arm_angles_from_motion(m, side), rec.phi, rec.radius
+
+
+@pytest.mark.parametrize(("rel", "variant"), _cases())
+def test_rerigged_take_has_the_same_arm_angles_and_swivel(rel, variant, tmp_path):
+    r = _rerig(rel, variant, tmp_path)
+    sk = _sample(rel).skeleton
+    for side in SIDES:
+        v, phi, radius = _measured(rel, side)
+        if variant == "renamed" and rel in NEEDS_MAPPING:
+            names = find_arm(sk, side).names(sk)
+            mapping = {role: r.names[name] for role, name in names.items() if name is not None}
+            chain = find_arm(r.motion.skeleton, side, mapping=mapping)
+            rig = arm_rig_from_motion(r.motion, side, chain=chain)
+            v_r = arm_angles_from_motion(r.motion, side, rig=rig)
+            phi_r = recorded_swivel(r.motion, side, rig=rig).phi
+        else:
+            v_r = arm_angles_from_motion(r.motion, side)
+            phi_r = recorded_swivel(r.motion, side).phi
+        np.testing.assert_allclose(wrap(v_r - v), 0.0, atol=1e-6, err_msg=side)
+        # phi is undefined with the elbow on the shoulder-wrist axis (straight arm, the
+        # rest frame): compare where the elbow is over 1 cm off it (error ~ 1e-10 m / r)
+        off = radius > 0.01
+        np.testing.assert_allclose(wrap(phi_r - phi)[off], 0.0, atol=1e-6, err_msg=side)
+
+
+def _phi_step_bound(arm, elbow, wrist):
+    """Largest swivel change between consecutive frames that the arm's motion explains.
+
+    With ``n`` the unit shoulder-wrist axis, ``e`` the elbow (shoulder at the origin),
+    ``a = e . n``, ``r = |e - a n|`` the circle's radius and ``p`` the elbow's unit offset
+    from the axis, ``phi = atan2(p . w, p . u)`` changes by
+
+        dphi = dp . (n x p) - du . w,   dp . (n x p) = (de . (n x p) - a dn . (n x p)) / r
+
+    so ``|dphi| <= |de_perp| / r + (|a| / r + tan(theta / 2)) |dn|``: the elbow's
+    displacement perpendicular to the axis over the radius, plus the axis rotation's
+    share (the circle's plane tilting, ``|a| / r``, and the reference turning about the
+    axis, at most ``tan(theta / 2)`` per radian, ``theta`` the axis's angle from
+    `REFERENCE_AXIS`; pinned in test_arm_ik). For a finite step the worse of the two
+    frames' ``r``, ``|a|`` and ``theta`` is used.
+    """
+    e, w = arm.points_to_side(elbow), arm.points_to_side(wrist)
+    n = w / np.linalg.norm(w, axis=-1, keepdims=True)
+    a = np.sum(e * n, axis=-1)
+    r = np.linalg.norm(e - a[:, None] * n, axis=-1)
+    de = np.diff(e, axis=0)
+    de_perp = np.linalg.norm(de - np.sum(de * n[:-1], axis=-1)[:, None] * n[:-1], axis=-1)
+    dn = np.arccos(np.clip(np.sum(n[1:] * n[:-1], axis=-1), -1.0, 1.0))
+    r_min = np.minimum(r[1:], r[:-1])
+    a_max = np.maximum(np.abs(a[1:]), np.abs(a[:-1]))
+    theta = np.arccos(np.clip(np.minimum(n[1:] @ REFERENCE_AXIS, n[:-1] @ REFERENCE_AXIS), -1, 1))
+    return de_perp / r_min + (a_max / r_min + np.tan(theta / 2)) * dn
+
+
+@pytest.mark.parametrize(
+    "rel",
+    [
+        pytest.param(t, marks=pytest.mark.xfail(reason=NEEDS_CC, strict=False))
+        if t.startswith("iclone/")
+        else t
+        for t in ARM_TAKES
+    ],
+)
+def test_swivel_has_no_jump_the_elbow_motion_does_not_explain(rel):
+    # Every consecutive pair of frames of the whole take. The first-order bound holds to
+    # within 2% for the second-order terms of a finite step (measured: at most 0.998 of
+    # it over all these takes, the old blended reference up to 6.3 times it) and 1e-9 rad
+    # for rounding where nothing moves.
+    m = _take(rel)
+    for side in SIDES:
+        rec = recorded_swivel(m, side)
+        jump = np.abs(wrap(np.diff(rec.phi)))
+        bound = _phi_step_bound(rec.arm, rec.elbow, rec.pose.position)
+        bad = np.flatnonzero(jump > 1.02 * bound + 1e-9)
+        assert bad.size == 0, (
+            f"{side}: phi jumps {np.degrees(jump[bad[:3]])} deg at frames {bad[:3]}, "
+            f"motion explains {np.degrees(bound[bad[:3]])} deg"
+        )
