@@ -19,7 +19,7 @@ import pytest
 from conftest import shared
 from rerig import rerig, with_rest_frame
 
-from romkit.arm.ik import REFERENCE_AXIS
+from romkit.arm.ik import REFERENCE_AXIS, SINGULAR_AXIS, swivel_reference
 from romkit.arm.swivel_predict import recorded_swivel
 from romkit.arm.take import arm_angles_from_motion, arm_rig_from_motion
 from romkit.io.reader import read_motion
@@ -230,8 +230,85 @@ def test_swivel_has_no_jump_the_elbow_motion_does_not_explain(rel):
         rec = recorded_swivel(m, side)
         jump = np.abs(wrap(np.diff(rec.phi)))
         bound = _phi_step_bound(rec.arm, rec.elbow, rec.pose.position)
+        # the reference's singular axis is far from every recorded arm (min 69.8 deg)
+        n = rec.arm.points_to_side(rec.pose.position)
+        n /= np.linalg.norm(n, axis=-1, keepdims=True)
+        assert np.degrees(np.arccos(np.max(n @ SINGULAR_AXIS))) > 60.0, side
         bad = np.flatnonzero(jump > 1.02 * bound + 1e-9)
         assert bad.size == 0, (
             f"{side}: phi jumps {np.degrees(jump[bad[:3]])} deg at frames {bad[:3]}, "
             f"motion explains {np.degrees(bound[bad[:3]])} deg"
         )
+
+
+#: The same arm landmarks in the three versions of CMU 01_01 (hips, shoulder, elbow, wrist).
+THREE_RIGS = {
+    "cmu/01_01.bvh": ("Hips", "{S}Arm", "{S}ForeArm", "{S}Hand", ("Left", "Right")),
+    "cmu/01_01.amc": ("root", "{s}humerus", "{s}radius", "{s}wrist", ("l", "r")),
+    "iclone/001_01.bvh": (
+        "CC_Base_Hip",
+        "CC_Base_{S}_Upperarm",
+        "CC_Base_{S}_Forearm",
+        "CC_Base_{S}_Hand",
+        ("L", "R"),
+    ),
+}
+
+
+def _landmark_swivel(rel: str) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """phi and circle radius of both arms, with a thorax frame from the landmarks alone.
+
+    Left from the right to the left shoulder, up from the hips to the shoulders' midpoint
+    (orthogonalised): the same construction on every rig, so only the motion and the
+    swivel reference matter.
+    """
+    m = _take(rel)
+    root, sh, el, wr, tags = THREE_RIGS[rel]
+    p = forward_kinematics(m, rotations=False).positions
+
+    def at(fmt: str, tag: str) -> np.ndarray:
+        return p[:, m.skeleton.index(fmt.replace("{S}", tag).replace("{s}", tag))]
+
+    left = at(sh, tags[0]) - at(sh, tags[1])
+    up = (at(sh, tags[0]) + at(sh, tags[1])) / 2 - at(root, "")
+    x = left / np.linalg.norm(left, axis=-1, keepdims=True)
+    y = up - np.sum(up * x, axis=-1, keepdims=True) * x
+    y /= np.linalg.norm(y, axis=-1, keepdims=True)
+    thorax = np.stack([x, y, np.cross(x, y)], axis=-1)
+    out = {}
+    for side, tag, sign in (("left", tags[0], 1.0), ("right", tags[1], -1.0)):
+        s = at(sh, tag)
+
+        def side_frame(q: np.ndarray, s: np.ndarray = s, sign: float = sign) -> np.ndarray:
+            return np.einsum("fji,fj->fi", thorax, q - s) * np.array([sign, 1.0, 1.0])
+
+        e, w = side_frame(at(el, tag)), side_frame(at(wr, tag))
+        u, v = swivel_reference(w)
+        n = w / np.linalg.norm(w, axis=-1, keepdims=True)
+        radius = np.linalg.norm(e - np.sum(e * n, axis=-1, keepdims=True) * n, axis=-1)
+        out[side] = (np.arctan2(np.sum(e * v, -1), np.sum(e * u, -1)), radius)
+    return out
+
+
+@pytest.mark.parametrize(
+    ("a", "b"), [("cmu/01_01.bvh", "cmu/01_01.amc"), ("cmu/01_01.bvh", "iclone/001_01.bvh")]
+)
+def test_swivel_agrees_across_rigs_of_one_motion(a, b):
+    # Frame alignment (SOURCES.md): BVH frame 0 is an inserted T-pose, so AMC frame j is
+    # BVH frame j + 1; the 60 fps CC frame i is BVH frame 2 i + 1. The landmarks differ a
+    # little between rigs (the shoulder-wrist axes by a median 0.8 deg BVH-AMC, 4 deg
+    # BVH-CC). Measured: median 0.5 / 2.9 deg, largest 1.7 / 13 deg; the old blended
+    # reference disagreed by up to 15 / 51 deg near the hanging arm.
+    pa, pb = _landmark_swivel(a), _landmark_swivel(b)
+    n_b = len(pb["left"][0])
+    ia = np.arange(1, n_b + 1) if b.endswith(".amc") else 2 * np.arange(n_b) + 1
+    ib = np.arange(n_b)
+    keep_b = ia < len(pa["left"][0])
+    ia, ib = ia[keep_b], ib[keep_b]
+    median_max, largest_max = (1.0, 3.0) if b.endswith(".amc") else (3.0, 15.0)
+    for side in SIDES:
+        (phi_a, r_a), (phi_b, r_b) = pa[side], pb[side]
+        off = (r_a[ia] > 0.05) & (r_b[ib] > 0.05)  # elbow well off the axis
+        d = np.degrees(np.abs(wrap(phi_a[ia] - phi_b[ib])))[off]
+        assert off.mean() > 0.5
+        assert np.median(d) <= median_max and d.max() <= largest_max, (side, np.median(d), d.max())
