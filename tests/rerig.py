@@ -7,9 +7,9 @@ order, read back with romkit. Options:
 
 - ``rest_rotations``: a random ``C_j`` per joint, so the rest pose (every rotation zero)
   is a random tangle and the rotations carry the pose;
-- ``bone_aligned``: ``C_j`` takes +Y onto the joint's main bone (its longest child
-  offset), then a random spin about it: every main OFFSET points along +Y, as in the
-  Character Creator rig of ``iclone/001_01.bvh``;
+- ``bone_aligned`` (overrides ``rest_rotations``): ``C_j`` takes +Y onto the joint's main
+  bone (its longest child offset), then a random spin about it: every main OFFSET points
+  along +Y, as in the Character Creator rig of ``iclone/001_01.bvh``;
 - ``roll``: a roll joint inserted in each arm's chain halfway between the forearm and
   the hand joint, carrying half of the hand's twist about the forearm bone (as
   ``LeftForeArmRoll`` in MotionBuilder/HumanIK rigs);
