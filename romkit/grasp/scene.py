@@ -18,7 +18,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-import yaml
 
 from romkit.errors import RomkitWarning
 from romkit.grasp.scene_parse import parse_scene
@@ -33,8 +32,11 @@ from romkit.grasp.scene_specs import (
     SolverSpec,
     _Spec,
 )
+from romkit.grasp.scene_yaml import MAX_SCENE_BYTES, MAX_SCENE_DEPTH, read_scene_data
 
 __all__ = [
+    "MAX_SCENE_BYTES",
+    "MAX_SCENE_DEPTH",
     "SHOULDER_HALF_WIDTH_RATIO",
     "SHOULDER_HEIGHT_RATIO",
     "BodySpec",
@@ -278,8 +280,9 @@ def load_scene(path: str | Path) -> Scene:
     Raises
     ------
     SceneError
-        If the file is not valid YAML (Python tags included: they are refused) or not
-        a valid scene; every problem is listed, one per line.
+        If the file is not valid YAML (Python tags included: they are refused), repeats
+        a key, is larger than `MAX_SCENE_BYTES` or nested deeper than `MAX_SCENE_DEPTH`,
+        or is not a valid scene; every problem is listed, one per line.
     FileNotFoundError
         If the file does not exist.
 
@@ -289,12 +292,7 @@ def load_scene(path: str | Path) -> Scene:
         For each value that looks like it is in another unit.
     """
     p = Path(path)
-    text = p.read_text(encoding="utf-8")
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f"line {mark.line + 1}: " if mark is not None else ""
-        what = " ".join(str(exc).split())
-        raise SceneError(str(p), [("", f"{where}not valid YAML (safe subset): {what}")]) from None
+    data, problems = read_scene_data(p)
+    if problems:
+        raise SceneError(str(p), problems)
     return _build(data, p.parent.resolve(), str(p), p.resolve())

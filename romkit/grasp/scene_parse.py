@@ -26,7 +26,17 @@ from romkit.grasp.scene_specs import (
 )
 from romkit.grasp.scene_surface import parse_grasp_point
 
-__all__ = ["GRASP_TYPES", "SHAPES", "TOP_KEYS", "parse_scene"]
+__all__ = [
+    "GRASP_TYPES",
+    "MAX_BASINS",
+    "MAX_CANDIDATES",
+    "MAX_ITERATIONS",
+    "MAX_SCAN",
+    "MIN_TOLERANCE",
+    "SHAPES",
+    "TOP_KEYS",
+    "parse_scene",
+]
 
 TOP_KEYS = ("units", "body", "rom", "objects", "grasp", "candidates", "solver", "cost", "output")
 #: Shape parameters of each primitive.
@@ -43,6 +53,13 @@ _OBJECT_KEYS = ("name", "shape", "position", "orientation")
 _RADIUS = (0.0005, 1.0)
 _EXTENT = (0.0005, 3.0)
 _STATURE = (0.5, 2.8)
+#: Bounds on the numbers that size a solve (docs/scene-format.md, "Limits").
+MAX_CANDIDATES = 1000
+MAX_SCAN = 1440
+MAX_BASINS = 20
+MAX_ITERATIONS = 1000
+MIN_TOLERANCE = 1e-12
+MAX_FRAME = 10**9
 
 
 def _missing(*values: object) -> bool:
@@ -61,7 +78,7 @@ def _body(chk: Checker, value: object, base: Path) -> tuple[BodySpec | None, str
         if "stature" in d:
             chk.error("body.stature", "not allowed with skeleton (the skeleton gives the lengths)")
         skeleton = chk.path(d["skeleton"], "body.skeleton", base, "a BVH or AMC take")
-        frame = chk.integer(d.get("frame", 0), "body.frame", 0)
+        frame = chk.integer(d.get("frame", 0), "body.frame", 0, MAX_FRAME)
         mass = chk.number(d.get("mass", 70.0), "body.mass", positive=True)
         sex = chk.choice(d.get("sex", "male"), sex_key, ("male", "female"))
         if _missing(skeleton, frame, mass, sex):
@@ -188,6 +205,15 @@ def _candidates(chk: Checker, value: object) -> CandidateSpec | None:
     step = chk.number(d.get("step", 15), "candidates.step", positive=True)
     if _missing(axes, rng, step) or not ok_axes:
         return None
+    total = ((rng[1] - rng[0]) / step + 1) * len(axes)
+    if total > MAX_CANDIDATES:
+        least = (rng[1] - rng[0]) * len(axes) / (MAX_CANDIDATES - len(axes))
+        chk.error(
+            "candidates.step",
+            f"{show(step)} degrees over {show(list(rng))} about {len(axes)} axes gives "
+            f"{total:.0f} candidates; expected at most {MAX_CANDIDATES} (a step >= {least:.3g})",
+        )
+        return None
     lo, hi = np.radians(rng)
     return CandidateSpec(tuple(axes), (float(lo), float(hi)), float(np.radians(step)))
 
@@ -200,10 +226,14 @@ def _solver(chk: Checker, value: object) -> SolverSpec | None:
     s = SolverSpec()
     vals = (
         chk.choice(d.get("method", s.method), "solver.method", ("robust", "golden")),
-        chk.integer(d.get("scan", s.scan), "solver.scan", 2),
-        chk.integer(d.get("basins", s.basins), "solver.basins", 1),
-        chk.number(d.get("tolerance", s.tolerance), "solver.tolerance", positive=True),
-        chk.integer(d.get("max_iterations", s.max_iterations), "solver.max_iterations", 1),
+        chk.integer(d.get("scan", s.scan), "solver.scan", 3, MAX_SCAN),
+        chk.integer(d.get("basins", s.basins), "solver.basins", 1, MAX_BASINS),
+        chk.number(
+            d.get("tolerance", s.tolerance), "solver.tolerance", low=MIN_TOLERANCE, high=1.0
+        ),
+        chk.integer(
+            d.get("max_iterations", s.max_iterations), "solver.max_iterations", 1, MAX_ITERATIONS
+        ),
     )
     return None if _missing(*vals) else SolverSpec(*vals)
 

@@ -20,10 +20,12 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-__all__ = ["UNIT_SCALE", "Checker", "item", "show", "sub"]
+__all__ = ["MAX_MAGNITUDE", "UNIT_SCALE", "Checker", "item", "show", "sub"]
 
 #: Metres per scene unit.
 UNIT_SCALE: dict[str, float] = {"m": 1.0, "cm": 0.01, "mm": 0.001}
+#: Largest magnitude of any number in a scene (in the file's units or degrees).
+MAX_MAGNITUDE = 1e6
 
 # PyYAML follows YAML 1.1, where ``1e-6`` (no dot) is a string, not a float.
 _EXP_FLOAT = re.compile(r"^[-+]?(\d+\.?\d*|\.\d+)[eE][-+]?\d+$")
@@ -55,21 +57,36 @@ def show(value: object) -> str:
         if len(value) > 6:
             return f"a list of {len(value)} items"
         return "[" + ", ".join(show(v) for v in value) + "]"
+    if isinstance(value, (int, np.integer)) and abs(value) > 10**15:
+        return f"an integer of {len(str(abs(int(value))))} digits"
     if isinstance(value, (int, float, np.integer, np.floating)):
         return f"{value:g}" if isinstance(value, (float, np.floating)) else str(value)
     return f"a {type(value).__name__}"
 
 
 def _as_number(value: object) -> float | None:
+    """A finite number of magnitude at most `MAX_MAGNITUDE`, else None."""
     if isinstance(value, (bool, np.bool_)):
         return None
-    if isinstance(value, (int, float, np.integer, np.floating)):
-        x = float(value)
-    elif isinstance(value, str) and _EXP_FLOAT.match(value.strip()):
-        x = float(value)
-    else:
+    if not isinstance(value, (int, float, np.integer, np.floating, str)):
         return None
-    return x if math.isfinite(x) else None
+    if isinstance(value, str) and not _EXP_FLOAT.match(value.strip()):
+        return None
+    try:
+        x = float(value)
+    except OverflowError:  # an int like 10**400
+        return None
+    return x if math.isfinite(x) and abs(x) <= MAX_MAGNITUDE else None
+
+
+def _number_kind(kind: str, value: object) -> str:
+    """What a number was expected to be; with the magnitude bound if `value` is a number."""
+    numeric = isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(
+        value, (bool, np.bool_)
+    )
+    numeric = numeric or (isinstance(value, str) and bool(_EXP_FLOAT.match(value.strip())))
+    bound = f" (finite, magnitude <= {MAX_MAGNITUDE:g})" if numeric else ""
+    return f"{kind or 'a number'}{bound}"
 
 
 class Checker:
@@ -154,7 +171,7 @@ class Checker:
         if low is not None and high is not None:
             kind = f"a number from {low:g} to {high:g}"
         if x is None:
-            self.error(key, f"expected {kind or 'a number'}, got {show(value)}")
+            self.error(key, f"expected {_number_kind(kind, value)}, got {show(value)}")
             return None
         bad = (positive and not x > 0) or (nonnegative and not x >= 0)
         bad = bad or (low is not None and x < low) or (high is not None and x > high)
@@ -163,11 +180,13 @@ class Checker:
             return None
         return x
 
-    def integer(self, value: object, key: str, minimum: int) -> int | None:
-        """An integer >= `minimum` (not a bool, not a float)."""
+    def integer(
+        self, value: object, key: str, minimum: int, maximum: int = 10**9
+    ) -> int | None:
+        """An integer from `minimum` to `maximum` (not a bool, not a float)."""
         ok = isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_))
-        if not ok or value < minimum:
-            self.error(key, f"expected an integer >= {minimum}, got {show(value)}")
+        if not ok or not minimum <= value <= maximum:
+            self.error(key, f"expected an integer from {minimum} to {maximum}, got {show(value)}")
             return None
         return int(value)
 
@@ -212,9 +231,11 @@ class Checker:
         seq = self.sequence(value, key, what)
         if seq is None:
             return None
-        xs = [_as_number(v) for v in seq]
+        xs = [_as_number(v) for v in seq] if len(seq) == n else []
         if len(seq) != n or any(x is None for x in xs):
-            self.error(key, f"expected {what}, got {show(seq)}")
+            bad = [v for v, x in zip(seq, xs, strict=True) if x is None][:1]
+            bounded = _number_kind("", bad[0])[len("a number") :] if bad else ""
+            self.error(key, f"expected {what}{bounded}, got {show(seq)}")
             return None
         return np.array(xs, dtype=float)
 

@@ -13,6 +13,7 @@ import numpy as np
 
 from romkit.errors import ASFParseError
 from romkit.io.asf_lines import read_lines, strip_comment
+from romkit.io.bounds import MAX_ANGLE_DEG, MAX_MAGNITUDE, check_magnitudes
 from romkit.io.asf_skeleton import ROT_DOFS, TRANS_DOFS, ASFSkeleton, fixed_axis_quat
 from romkit.skeleton.rotations import quat_multiply
 
@@ -25,6 +26,7 @@ class _AMCScan:
     def __init__(self, path: str, asf: ASFSkeleton) -> None:
         self.path = path
         self.asf_path = asf.path
+        self.asf_angle = asf.angle_unit
         self.names = asf._joint_names()
         self.dofs = asf._joint_dofs()
         self.index = {nm: j for j, nm in enumerate(self.names)}
@@ -146,7 +148,26 @@ class _AMCScan:
         if bad is not None:
             k, msg = bad
             raise ASFParseError(f"bone {self.names[j]!r}: {msg}", self.path, self.rows[j][k // nd])
-        return a.reshape(-1, nd)
+        a = a.reshape(-1, nd)
+        self._check_bounds(j, a)
+        return a
+
+    def _check_bounds(self, j: int, a: np.ndarray) -> None:
+        """Rotations within `MAX_ANGLE_DEG`, other dofs within `MAX_MAGNITUDE`."""
+        deg = (self.angle or self.asf_angle) == "deg"
+        rot_limit = MAX_ANGLE_DEG if deg else math.radians(MAX_ANGLE_DEG)
+        dofs = self.dofs[j]
+        limits = np.array([rot_limit if d in ROT_DOFS else MAX_MAGNITUDE for d in dofs])
+        unit = "degrees" if deg else "radians"
+
+        def what(k: int) -> str:
+            kind = f" ({unit})" if dofs[k] in ROT_DOFS else ""
+            return f"bone {self.names[j]!r}: {dofs[k]}{kind}"
+
+        def raise_at(row: int, message: str) -> ASFParseError:
+            return ASFParseError(message, self.path, self.rows[j][row])
+
+        check_magnitudes(a, limits, what, raise_at)
 
 
 def parse_amc(path: str, asf: ASFSkeleton) -> tuple[list[np.ndarray], np.ndarray, str | None, int]:

@@ -9,6 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from romkit.errors import ASFParseError
+from romkit.io.bounds import MAX_MAGNITUDE
 
 
 def read_lines(path: str) -> list[str]:
@@ -38,6 +39,10 @@ def number(tok: str, what: str, path: str, line: int, *, finite: bool = True) ->
         raise ASFParseError(f"{what}: expected a number, got {tok!r}", path, line) from None
     if finite and not math.isfinite(v):
         raise ASFParseError(f"{what}: expected a finite number, got {tok!r}", path, line)
+    if finite and abs(v) > MAX_MAGNITUDE:
+        raise ASFParseError(
+            f"{what}: expected a magnitude <= {MAX_MAGNITUDE:g}, got {tok!r}", path, line
+        )
     return v
 
 

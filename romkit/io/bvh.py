@@ -7,6 +7,7 @@ and converted in a few vectorised numpy passes over its bytes.
 from __future__ import annotations
 
 import io
+import itertools
 import os
 import re
 import warnings
@@ -15,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from romkit.errors import BVHParseError, FrameCountWarning
+from romkit.io.bounds import MAX_ANGLE_DEG, MAX_MAGNITUDE, check_magnitudes, frame_time_problem
 from romkit.io.units import detect_unit, scale_from_unit
 from romkit.skeleton.kinematics import rest_pose_positions
 from romkit.skeleton.model import CHANNEL_NAMES, Skeleton
@@ -49,6 +51,12 @@ def _floats(tokens: list[str], n: int, what: str, path: str, line: int) -> list[
     if not all(np.isfinite(vals)):
         raise BVHParseError(
             f"{what}: expected finite numbers, got {' '.join(tokens)!r}", path, line
+        )
+    if max(abs(v) for v in vals) > MAX_MAGNITUDE:
+        raise BVHParseError(
+            f"{what}: expected magnitudes <= {MAX_MAGNITUDE:g}, got {' '.join(tokens)!r}",
+            path,
+            line,
         )
     return vals
 
@@ -323,6 +331,24 @@ def _diagnose_motion_block(data: bytes, n_channels: int, first_line: int, path: 
     raise _locate_bad_token(data, first_line, path, strict=True)
 
 
+def _check_motion_bounds(
+    skeleton: Skeleton, values: np.ndarray, data: bytes, first_line: int, path: str
+) -> None:
+    """Rotations within `MAX_ANGLE_DEG`, translations within `MAX_MAGNITUDE` (file units)."""
+    cols = [(skeleton.names[j], c) for j, ch in enumerate(skeleton.channels) for c in ch]
+    limits = np.array([MAX_ANGLE_DEG if c.endswith("rotation") else MAX_MAGNITUDE for _, c in cols])
+
+    def what(k: int) -> str:
+        return f"{cols[k][1]} of {cols[k][0]!r}"
+
+    def raise_at(row: int, message: str) -> BVHParseError:
+        # np.loadtxt skips blank lines: the row-th non-blank line holds the row.
+        nonblank = (i for i, ln in enumerate(data.split(b"\n")) if ln.strip())
+        return BVHParseError(message, path, first_line + next(itertools.islice(nonblank, row, None)))
+
+    check_magnitudes(values, limits, what, raise_at)
+
+
 def motion_from_channels(
     skeleton: Skeleton,
     values: np.ndarray,
@@ -494,9 +520,9 @@ def read_bvh(
         frame_time = float(header_vals[1])
     except ValueError:
         frame_time = float("nan")
-    if not (np.isfinite(frame_time) and frame_time > 0):
+    if problem := frame_time_problem(frame_time):
         raise BVHParseError(
-            f"Frame Time: expected a positive number of seconds, got "
+            f"Frame Time: {problem}, got "
             f"{header_vals[1].decode(errors='replace')!r}",
             spath,
             lineno,
@@ -504,6 +530,7 @@ def read_bvh(
     data = raw[pos:]
     n_ch = skel_file.n_channels
     values = _parse_motion_block(data, n_ch, lineno + 1, spath)
+    _check_motion_bounds(skel_file, values, data, lineno + 1, spath)
     if n_ch == 0:
         values = np.zeros((declared, 0))
     found = values.shape[0]

@@ -198,7 +198,10 @@ class RomModel:
         Raises
         ------
         RomModelFileError
-            If the file is corrupted, not a romkit ROM model, or of an unknown version.
+            If the file is corrupted, not a romkit ROM model, of an unknown version, or
+            beyond the size limits (see `romkit.rom.modelfile.read_model_file`).
+        FileNotFoundError
+            If the file does not exist.
         """
         header, arrays = read_model_file(path)
         try:
@@ -213,7 +216,8 @@ class RomModel:
                 la = {k[len("limits/") :]: a for k, a in arrays.items() if k.startswith("limits/")}
                 limits = LearntLimits.from_state(la, header["limits"])
             model = cls(densities, limits, header.get("provenance"))
-        except (KeyError, TypeError, ValueError) as exc:
+        except (KeyError, TypeError, ValueError, IndexError, ArithmeticError) as exc:
+            # read_model_file checked the header and arrays; this is a safety net
             raise RomModelFileError(f"{os.fspath(path)}: corrupted ROM model ({exc})") from None
         model.header_ = header
         return model

@@ -1,0 +1,152 @@
+"""Reading a scene file's YAML safely: size and nesting limits, no duplicate keys.
+
+`read_scene_data` reads a scene file with `SceneLoader` (a ``yaml.SafeLoader``: no
+Python tags) after checking its size, then its nesting depth and aliases on the event
+stream (which PyYAML parses without recursion), so composing the document can never
+exhaust Python's stack; a key given twice in one mapping is a problem at its key path.
+`romkit.grasp.scene` turns the problems into a `SceneError`.
+"""
+
+from __future__ import annotations
+
+import os
+import stat
+from pathlib import Path
+
+import yaml
+
+__all__ = ["MAX_SCENE_BYTES", "MAX_SCENE_DEPTH", "SceneLoader", "read_scene_data"]
+
+#: Largest scene file, bytes.
+MAX_SCENE_BYTES = 1 << 20
+#: Deepest nesting of mappings and lists (a scene needs 4).
+MAX_SCENE_DEPTH = 32
+
+
+class SceneLoader(yaml.SafeLoader):
+    """``yaml.SafeLoader`` that refuses a key given twice in one mapping."""
+
+    def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict:
+        if isinstance(node, yaml.MappingNode):
+            seen: dict[object, int] = {}
+            for key_node, _ in node.value:
+                if key_node.tag == "tag:yaml.org,2002:merge":
+                    continue
+                key = self.construct_object(key_node, deep=True)
+                try:
+                    repeated = key in seen
+                except TypeError:
+                    continue  # unhashable: the base class reports it
+                if repeated:
+                    raise yaml.constructor.ConstructorError(
+                        "while constructing a mapping",
+                        node.start_mark,
+                        f"found duplicate key {key!r} (first on line {seen[key] + 1})",
+                        key_node.start_mark,
+                    )
+                seen[key] = key_node.start_mark.line
+        return super().construct_mapping(node, deep=deep)
+
+
+def _key_text(node: yaml.Node) -> str:
+    return str(node.value) if isinstance(node, yaml.ScalarNode) else "?"
+
+
+def _duplicate_keys(root: yaml.Node | None) -> list[tuple[str, str]]:
+    """``(key path, problem)`` of each key repeated in a mapping, walking without recursion."""
+    problems: list[tuple[str, str]] = []
+    stack: list[tuple[yaml.Node, str]] = [(root, "")] if root is not None else []
+    visited: set[int] = set()
+    while stack:
+        node, path = stack.pop()
+        if id(node) in visited:
+            continue
+        visited.add(id(node))
+        if isinstance(node, yaml.SequenceNode):
+            stack.extend((v, f"{path}[{i}]") for i, v in enumerate(node.value))
+        elif isinstance(node, yaml.MappingNode):
+            first: dict[tuple[str, str], int] = {}
+            for k, v in node.value:
+                name = _key_text(k)
+                child = f"{path}.{name}" if path else name
+                ident = (k.tag, name)
+                if isinstance(k, yaml.ScalarNode) and k.tag != "tag:yaml.org,2002:merge":
+                    if ident in first:
+                        problems.append(
+                            (child, f"key given twice (lines {first[ident] + 1} and "
+                                    f"{k.start_mark.line + 1}); keep one")  # fmt: skip
+                        )
+                    first.setdefault(ident, k.start_mark.line)
+                stack.append((v, child))
+    return problems
+
+
+def _check_events(text: str) -> list[tuple[str, str]]:
+    """Nesting deeper than `MAX_SCENE_DEPTH` or a recursive alias, found on the events."""
+    depth, open_anchors = 0, []
+    for ev in yaml.parse(text, Loader=yaml.SafeLoader):
+        if isinstance(ev, (yaml.MappingStartEvent, yaml.SequenceStartEvent)):
+            depth += 1
+            open_anchors.append(ev.anchor)
+            if depth > MAX_SCENE_DEPTH:
+                line = ev.start_mark.line + 1
+                return [("", f"line {line}: nested deeper than {MAX_SCENE_DEPTH} levels")]
+        elif isinstance(ev, (yaml.MappingEndEvent, yaml.SequenceEndEvent)):
+            depth -= 1
+            open_anchors.pop()
+        elif isinstance(ev, yaml.AliasEvent) and ev.anchor in open_anchors:
+            line = ev.start_mark.line + 1
+            return [("", f"line {line}: alias *{ev.anchor} refers to a value that contains it")]
+    return []
+
+
+def read_scene_data(path: Path) -> tuple[object, list[tuple[str, str]]]:
+    """The data of a scene file and the problems that prevent reading it.
+
+    Parameters
+    ----------
+    path : Path
+
+    Returns
+    -------
+    data : object
+        As ``yaml.safe_load`` gives (None when there are problems).
+    problems : list of (str, str)
+        ``(key path, problem)``; the key path is ``""`` for the file as a whole.
+
+    Raises
+    ------
+    FileNotFoundError
+        If the file does not exist.
+    """
+    st = os.stat(path)
+    if not stat.S_ISREG(st.st_mode):
+        return None, [("", "expected a regular file")]
+    if st.st_size > MAX_SCENE_BYTES:
+        return None, [("", f"{st.st_size} bytes; a scene file may have {MAX_SCENE_BYTES}")]
+    with open(path, "rb") as fh:
+        raw = fh.read(MAX_SCENE_BYTES + 1)
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = raw[: exc.start].count(b"\n") + 1
+        return None, [("", f"line {line}: expected UTF-8 text, got undecodable bytes")]
+    try:
+        problems = _check_events(text)
+        if problems:
+            return None, problems
+        loader = SceneLoader(text)
+        try:
+            node = loader.get_single_node()
+            problems = _duplicate_keys(node)
+            if problems:
+                return None, problems
+            data = None if node is None else loader.construct_document(node)
+        finally:
+            loader.dispose()
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f"line {mark.line + 1}: " if mark is not None else ""
+        what = " ".join(str(exc).split())
+        return None, [("", f"{where}not valid YAML (safe subset): {what}")]
+    return data, []
