@@ -213,7 +213,7 @@ def test_every_problem_is_listed_on_its_own_line():
     assert lines == [
         "scene.yaml: objects[1].radius: expected a positive number, got -0.02",
         "scene.yaml: grasp.typo: unknown key; expected one of object, type, point",
-        "scene.yaml: solver.scan: expected an integer >= 2, got 'many'",
+        "scene.yaml: solver.scan: expected an integer from 3 to 720, got 'many'",
     ]
     assert err.key == "objects[1].radius"
 
@@ -243,7 +243,7 @@ def broken(path: str, value: object) -> dict:
         ("objects.0.position", [0, 1], "objects[0].position", "expected a point [x, y, z]"),
         ("objects.0.name", 3, "objects[0].name", "expected a non-empty string, got 3"),
         ("candidates", {"step": "big"}, "candidates.step", "expected a positive number"),
-        ("solver", {"basins": 1.5}, "solver.basins", "expected an integer >= 1, got 1.5"),
+        ("solver", {"basins": 1.5}, "solver.basins", "expected an integer from 1 to 10, got 1.5"),
         ("output", {"json": "yes"}, "output.json", "expected true or false, got 'yes'"),
         # bad values
         ("objects.1.radius", -0.02, "objects[1].radius", "expected a positive number, got -0.02"),

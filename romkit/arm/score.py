@@ -107,11 +107,20 @@ def score_motion(
     mass, sex
         For de Leva's segment masses in the potential-energy term.
 
+    Raises
+    ------
+    ValueError
+        If the motion has no frames (an ASF file read alone).
+
     Notes
     -----
     The potential energy is that of the arm with the trunk as in the rest pose
     (upright): the score is a function of the arm's posture only.
     """
+    if motion.n_frames == 0:
+        src = f"{motion.source}: " if motion.source else ""
+        hint = " (an ASF file alone is a skeleton: give its AMC)" if src.endswith(".asf: ") else ""
+        raise ValueError(f"{src}no frames to score{hint}")
     limits = jarm_1995_limits() if limits is None else limits
     rig = arm_rig_from_motion(motion, side)
     v = arm_angles_from_motion(motion, side, rig=rig)

@@ -55,8 +55,8 @@ _EXTENT = (0.0005, 3.0)
 _STATURE = (0.5, 2.8)
 #: Bounds on the numbers that size a solve (docs/scene-format.md, "Limits").
 MAX_CANDIDATES = 1000
-MAX_SCAN = 1440
-MAX_BASINS = 20
+MAX_SCAN = 720
+MAX_BASINS = 10
 MAX_ITERATIONS = 1000
 MIN_TOLERANCE = 1e-12
 MAX_FRAME = 10**9

@@ -233,7 +233,7 @@ class Checker:
             return None
         xs = [_as_number(v) for v in seq] if len(seq) == n else []
         if len(seq) != n or any(x is None for x in xs):
-            bad = [v for v, x in zip(seq, xs, strict=True) if x is None][:1]
+            bad = [v for v, x in zip(seq, xs, strict=False) if x is None][:1]
             bounded = _number_kind("", bad[0])[len("a number") :] if bad else ""
             self.error(key, f"expected {what}{bounded}, got {show(seq)}")
             return None

@@ -176,7 +176,9 @@ class SwingTwistDensity:
         self.cv_bandwidths_ = self.cv_scores_ = np.empty(0)
         self.cv_twist_bandwidths_ = self.cv_twist_scores_ = np.empty(0)
         rot_k = rot_kappa_sphere(vmf_kappa_estimate(d, w), m)
-        if self.bandwidth == "cv" and m >= 4:
+        # Too few samples for the folds: the rule of thumb, as for "rot".
+        cv_ok = m >= 4 and not (isinstance(self.cv, int) and m < self.cv)
+        if self.bandwidth == "cv" and cv_ok:
             grid = rot_k * CV_FACTORS
             kappa, scores = select_kappa_sphere(d, w, self.cv, grid)
             self.cv_bandwidths_, self.cv_scores_ = grid, scores
@@ -189,7 +191,7 @@ class SwingTwistDensity:
         else:
             kappa = float(self.bandwidth)
         rot_n = rot_kappa_circle(vm_kappa_estimate(tau, w), m)
-        if self.twist_bandwidth == "cv" and m >= 4:
+        if self.twist_bandwidth == "cv" and cv_ok:
             grid = rot_n * CV_FACTORS
             mask = heldout_mask(fold_labels(m, self.cv))
             ks = kappa * (d @ d.T - 1.0) + log_vmf_norm(kappa)

@@ -8,24 +8,38 @@ model is fitted once on their sum.
 from __future__ import annotations
 
 import os
+import warnings
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from romkit.errors import MocapParseError
+from romkit.dofs import ARM_DOF_NAMES
+from romkit.errors import MocapParseError, RomkitWarning
 from romkit.rom.dataset import samples_from_file
 from romkit.rom.density import SwingTwistDensity
 from romkit.rom.features import ARM_JOINTS, DISTAL_AXIS
 from romkit.rom.grid import SwingTwistStats
 from romkit.rom.model import RomModel
 
-__all__ = ["FIT_GRID", "FitResult", "TakeStats", "fit_takes", "take_stats"]
+__all__ = [
+    "FIT_GRID",
+    "MIN_FIT_SAMPLES",
+    "FitResult",
+    "StaticTakeWarning",
+    "TakeStats",
+    "fit_takes",
+    "take_stats",
+]
 
 #: (n_theta, n_phi, n_tau) of the density tables `romkit fit` builds: 2 x 2 x 3
 #: degrees cells, about 4 MB of table per joint.
 FIT_GRID = (90, 180, 60)
+
+
+class StaticTakeWarning(RomkitWarning):
+    """Some arm angles barely move in the takes fitted."""
 
 
 @dataclass
@@ -113,6 +127,54 @@ def _map(
     return done, skipped
 
 
+#: Fewest frames (pooled over takes and arms) a fit accepts.
+MIN_FIT_SAMPLES = 10
+#: An angle whose pooled range is narrower than this (radians, 1 degree) is static.
+STATIC_RANGE = np.radians(1.0)
+
+
+def _check_fittable(stats: dict[str, SwingTwistStats], angles: np.ndarray, takes: list) -> None:
+    """Refuse takes too short or too static to fit; warn on each static arm angle.
+
+    An angle is static when it moves by less than `STATIC_RANGE` within every arm of
+    every take (the two arms of one still take differ, but neither moves).
+    """
+    paths = [t.path for t in takes]
+    named = ", ".join(paths[:3]) + (f" and {len(paths) - 3} more" if len(paths) > 3 else "")
+    n = min(int(round(st.total_weight)) for st in stats.values())
+    if angles.shape[0]:
+        n = min(n, angles.shape[0])
+    if n < MIN_FIT_SAMPLES:
+        raise ValueError(
+            f"{named}: too short to fit: {n} frames (pooled over takes and arms); a fit "
+            f"needs at least {MIN_FIT_SAMPLES}"
+        )
+    if not angles.shape[0]:
+        return
+    span = np.zeros(angles.shape[1])
+    for t in takes:
+        used = [int(k) for k in t.source.get("used", {}).values()]
+        if sum(used) != t.angles.shape[0]:
+            used = [t.angles.shape[0]]
+        for block in np.split(t.angles, np.cumsum(used)[:-1]):
+            if block.shape[0]:
+                span = np.maximum(span, np.ptp(block, axis=0))
+    static = [name for name, r in zip(ARM_DOF_NAMES, span, strict=True) if not r >= STATIC_RANGE]
+    if len(static) == len(ARM_DOF_NAMES):
+        raise ValueError(
+            f"{named}: too static to fit: no arm angle moves by 1 degree or more "
+            f"over {angles.shape[0]} frames (pooled over takes and arms)"
+        )
+    if static:
+        verb = "moves" if len(static) == 1 else "move"
+        warnings.warn(
+            f"{named}: {', '.join(static)} {verb} by less than 1 degree; the learnt limits "
+            f"of a still angle are those of the pose it holds",
+            StaticTakeWarning,
+            stacklevel=3,
+        )
+
+
 def fit_takes(
     paths: Sequence[str | os.PathLike],
     *,
@@ -180,6 +242,7 @@ def fit_takes(
     if not stats:
         raise ValueError(f"Nothing to fit: no take had samples of {list(joints)}")
     angles = np.concatenate([t.angles for t in takes]) if takes else np.zeros((0, 7))
+    _check_fittable(stats, angles, takes)
     provenance = {
         "takes": [t.source for t in takes],
         "n_samples": int(angles.shape[0]),
