@@ -211,7 +211,7 @@ def _candidates(chk: Checker, value: object) -> CandidateSpec | None:
         chk.error(
             "candidates.step",
             f"{show(step)} degrees over {show(list(rng))} about {len(axes)} axes gives "
-            f"{total:.0f} candidates; expected at most {MAX_CANDIDATES} (a step >= {least:.3g})",
+            f"{total:.4g} candidates; expected at most {MAX_CANDIDATES} (a step >= {least:.3g})",
         )
         return None
     lo, hi = np.radians(rng)

@@ -323,7 +323,7 @@ def _diagnose_motion_block(data: bytes, n_channels: int, first_line: int, path: 
     if not finite.all():
         r = int(np.flatnonzero(~finite.all(axis=1))[0])
         raise BVHParseError(
-            f"expected finite values, got {values[r][~finite[r]][0]!r}",
+            f"expected finite values, got {float(values[r][~finite[r]][0])!r}",
             path,
             int(rows[r]) + first_line,
         )
