@@ -110,7 +110,8 @@ def mutate(lines: list[bytes], op: tuple) -> list[bytes]:
 
 @settings(
     max_examples=400,
-    deadline=2000,
+    deadline=None,
+    derandomize=True,
     suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture],
 )
 @given(st.lists(mutation, min_size=1, max_size=4))

@@ -54,7 +54,7 @@ _RADIUS = (0.0005, 1.0)
 _EXTENT = (0.0005, 3.0)
 _STATURE = (0.5, 2.8)
 #: Bounds on the numbers that size a solve (docs/scene-format.md, "Limits").
-MAX_CANDIDATES = 1000
+MAX_CANDIDATES = 500
 MAX_SCAN = 720
 MAX_BASINS = 10
 MAX_ITERATIONS = 1000

@@ -1,9 +1,10 @@
 """Reading a scene file's YAML safely: size and nesting limits, no duplicate keys.
 
 `read_scene_data` reads a scene file with `SceneLoader` (a ``yaml.SafeLoader``: no
-Python tags) after checking its size, then its nesting depth and aliases on the event
-stream (which PyYAML parses without recursion), so composing the document can never
-exhaust Python's stack; a key given twice in one mapping is a problem at its key path.
+Python tags) after checking its size; the loader counts the nesting depth as it
+composes (so the recursive composer can never exhaust Python's stack) and refuses an
+alias inside the value it names; a key given twice in one mapping is a problem at its
+key path.
 `romkit.grasp.scene` turns the problems into a `SceneError`.
 """
 
@@ -23,8 +24,37 @@ MAX_SCENE_BYTES = 1 << 20
 MAX_SCENE_DEPTH = 32
 
 
+class _Limit(Exception):
+    """A scene beyond the loader's limits, at an event's line."""
+
+    def __init__(self, message: str, event: yaml.Event) -> None:
+        super().__init__(f"line {event.start_mark.line + 1}: {message}")
+
+
 class SceneLoader(yaml.SafeLoader):
-    """``yaml.SafeLoader`` that refuses a key given twice in one mapping."""
+    """``yaml.SafeLoader`` that refuses deep nesting, recursive aliases and repeated keys.
+
+    Nesting is counted while composing, before the (recursive) composer goes deeper,
+    so Python's stack is never at risk.
+    """
+
+    def __init__(self, stream: str) -> None:
+        super().__init__(stream)
+        self._open_anchors: list[str | None] = []
+
+    def compose_node(self, parent: yaml.Node | None, index: object) -> yaml.Node:
+        event = self.peek_event()
+        if isinstance(event, yaml.AliasEvent) and event.anchor in self._open_anchors:
+            raise _Limit(f"alias *{event.anchor} refers to a value that contains it", event)
+        if not isinstance(event, (yaml.MappingStartEvent, yaml.SequenceStartEvent)):
+            return super().compose_node(parent, index)
+        if len(self._open_anchors) >= MAX_SCENE_DEPTH:
+            raise _Limit(f"nested deeper than {MAX_SCENE_DEPTH} levels", event)
+        self._open_anchors.append(event.anchor)
+        try:
+            return super().compose_node(parent, index)
+        finally:
+            self._open_anchors.pop()
 
     def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict:
         if isinstance(node, yaml.MappingNode):
@@ -81,25 +111,6 @@ def _duplicate_keys(root: yaml.Node | None) -> list[tuple[str, str]]:
     return problems
 
 
-def _check_events(text: str) -> list[tuple[str, str]]:
-    """Nesting deeper than `MAX_SCENE_DEPTH` or a recursive alias, found on the events."""
-    depth, open_anchors = 0, []
-    for ev in yaml.parse(text, Loader=yaml.SafeLoader):
-        if isinstance(ev, (yaml.MappingStartEvent, yaml.SequenceStartEvent)):
-            depth += 1
-            open_anchors.append(ev.anchor)
-            if depth > MAX_SCENE_DEPTH:
-                line = ev.start_mark.line + 1
-                return [("", f"line {line}: nested deeper than {MAX_SCENE_DEPTH} levels")]
-        elif isinstance(ev, (yaml.MappingEndEvent, yaml.SequenceEndEvent)):
-            depth -= 1
-            open_anchors.pop()
-        elif isinstance(ev, yaml.AliasEvent) and ev.anchor in open_anchors:
-            line = ev.start_mark.line + 1
-            return [("", f"line {line}: alias *{ev.anchor} refers to a value that contains it")]
-    return []
-
-
 def read_scene_data(path: Path) -> tuple[object, list[tuple[str, str]]]:
     """The data of a scene file and the problems that prevent reading it.
 
@@ -132,9 +143,6 @@ def read_scene_data(path: Path) -> tuple[object, list[tuple[str, str]]]:
         line = raw[: exc.start].count(b"\n") + 1
         return None, [("", f"line {line}: expected UTF-8 text, got undecodable bytes")]
     try:
-        problems = _check_events(text)
-        if problems:
-            return None, problems
         loader = SceneLoader(text)
         try:
             node = loader.get_single_node()
@@ -144,6 +152,8 @@ def read_scene_data(path: Path) -> tuple[object, list[tuple[str, str]]]:
             data = None if node is None else loader.construct_document(node)
         finally:
             loader.dispose()
+    except _Limit as exc:
+        return None, [("", str(exc))]
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f"line {mark.line + 1}: " if mark is not None else ""
