@@ -119,7 +119,6 @@ def models(tmp_path_factory) -> dict[str, Path]:
     return paths
 
 
-
 def test_valid_base_model_loads(models):
     m = RomModel.load(next(iter(models.values())).parent / "valid.npz")
     assert m.joints == ("shoulder",) and m.limits is not None

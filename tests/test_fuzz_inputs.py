@@ -113,7 +113,7 @@ def run_fuzz(
             counts["error"] += 1
             if not any(str(p) in str(exc) for p in paths.values()):
                 bad.append(f"case {k}: error without the file name: {exc}")
-        except Exception as exc:  # noqa: BLE001 - the fuzzer reports every other exception
+        except Exception as exc:  # the fuzzer reports every other exception
             bad.append(f"case {k}: {type(exc).__name__}: {str(exc)[:200]}")
         # Safety net, not a timing assertion: a case must not hang (10 s is > 100x normal).
         if time.perf_counter() - t0 > 10:

@@ -180,9 +180,7 @@ class Checker:
             return None
         return x
 
-    def integer(
-        self, value: object, key: str, minimum: int, maximum: int = 10**9
-    ) -> int | None:
+    def integer(self, value: object, key: str, minimum: int, maximum: int = 10**9) -> int | None:
         """An integer from `minimum` to `maximum` (not a bool, not a float)."""
         ok = isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_))
         if not ok or not minimum <= value <= maximum:

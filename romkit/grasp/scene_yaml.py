@@ -103,8 +103,11 @@ def _duplicate_keys(root: yaml.Node | None) -> list[tuple[str, str]]:
                 if isinstance(k, yaml.ScalarNode) and k.tag != "tag:yaml.org,2002:merge":
                     if ident in first:
                         problems.append(
-                            (child, f"key given twice (lines {first[ident] + 1} and "
-                                    f"{k.start_mark.line + 1}); keep one")  # fmt: skip
+                            (
+                                child,
+                                f"key given twice (lines {first[ident] + 1} and "
+                                f"{k.start_mark.line + 1}); keep one",
+                            )
                         )
                     first.setdefault(ident, k.start_mark.line)
                 stack.append((v, child))

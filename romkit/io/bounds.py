@@ -59,11 +59,13 @@ def check_magnitudes(
     """
     if values.size == 0:
         return
-    over = np.abs(values) > limits
-    if not over.any():
+    # Column extremes first (no temporary the size of `values`); rows only when needed.
+    cols = np.flatnonzero((values.max(axis=0) > limits) | (-values.min(axis=0) > limits))
+    if not cols.size:
         return
+    over = np.abs(values[:, cols]) > limits[cols]
     row = int(np.flatnonzero(over.any(axis=1))[0])
-    col = int(np.flatnonzero(over[row])[0])
+    col = int(cols[np.flatnonzero(over[row])[0]])
     raise raise_at(
         row,
         f"{what(col)}: expected a magnitude <= {limits[col]:g}, got {values[row, col]:.6g}",

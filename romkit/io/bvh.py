@@ -344,7 +344,9 @@ def _check_motion_bounds(
     def raise_at(row: int, message: str) -> BVHParseError:
         # np.loadtxt skips blank lines: the row-th non-blank line holds the row.
         nonblank = (i for i, ln in enumerate(data.split(b"\n")) if ln.strip())
-        return BVHParseError(message, path, first_line + next(itertools.islice(nonblank, row, None)))
+        return BVHParseError(
+            message, path, first_line + next(itertools.islice(nonblank, row, None))
+        )
 
     check_magnitudes(values, limits, what, raise_at)
 
@@ -522,8 +524,7 @@ def read_bvh(
         frame_time = float("nan")
     if problem := frame_time_problem(frame_time):
         raise BVHParseError(
-            f"Frame Time: {problem}, got "
-            f"{header_vals[1].decode(errors='replace')!r}",
+            f"Frame Time: {problem}, got {header_vals[1].decode(errors='replace')!r}",
             spath,
             lineno,
         )

@@ -141,7 +141,7 @@ def _check_fittable(stats: dict[str, SwingTwistStats], angles: np.ndarray, takes
     """
     paths = [t.path for t in takes]
     named = ", ".join(paths[:3]) + (f" and {len(paths) - 3} more" if len(paths) > 3 else "")
-    n = min(int(round(st.total_weight)) for st in stats.values())
+    n = min(round(st.total_weight) for st in stats.values())
     if angles.shape[0]:
         n = min(n, angles.shape[0])
     if n < MIN_FIT_SAMPLES:

@@ -222,7 +222,9 @@ def array_specs(header: dict[str, Any]) -> dict[str, ArraySpec]:
     for k, (trail, kinds, rule) in LIMIT_ARRAYS.items():
         shape = (n, *trail)
         alt = (n, 5) if k == "autocorr_time" else None
-        specs[f"limits/{k}"] = ArraySpec(kinds, shape, rule, k not in _OPTIONAL_LIMIT_ARRAYS, 0, alt)
+        specs[f"limits/{k}"] = ArraySpec(
+            kinds, shape, rule, k not in _OPTIONAL_LIMIT_ARRAYS, 0, alt
+        )
     return specs
 
 

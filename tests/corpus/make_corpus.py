@@ -49,7 +49,7 @@ def _bvh_cases(b: str) -> dict[str, tuple[str, str]]:
         "value_nan": (row(0, 3, "nan"), "expected finite values"),
         "value_inf": (row(0, 3, "-inf"), "expected finite values"),
         "value_word": (row(0, 3, "nine"), "expected a number"),
-        "row_short": (row(1, 0, "") .replace("\n ", "\n"), "values in this motion row"),
+        "row_short": (row(1, 0, "").replace("\n ", "\n"), "values in this motion row"),
         "no_motion": (b[: b.index("MOTION")], "MOTION"),
         "unbalanced": (b.replace("}", "", 1), "expected '}'"),
         "empty": ("", "HIERARCHY"),
@@ -99,14 +99,17 @@ def _scene_cases(s: str) -> dict[str, tuple[str, str]]:
         "stature_1e300": (s.replace("stature: 1.70", "stature: 1.0e+300"), "body.stature"),
         "position_1e300": (s.replace("[-0.20, 1.00", "[1.0e+300, 1.00"), "objects[0].position"),
         "euler_1e300": (
-            s.replace("radius: 0.04", "radius: 0.04\n    orientation: {euler: [1.0e+300], "
-                      "sequence: X}"),  # fmt: skip
+            s.replace(
+                "radius: 0.04", "radius: 0.04\n    orientation: {euler: [1.0e+300], sequence: X}"
+            ),
             "objects[0].orientation.euler",
         ),
         "duplicate_top": (s + "units: cm\n", "units: key given twice"),
         "duplicate_nested": (s.replace("  mass: 65", "  mass: 65\n  mass: 80"), "body.mass"),
-        "duplicate_flow": (s.replace("{method: robust,", "{method: robust, method: golden,"),
-                           "solver.method: key given twice"),  # fmt: skip
+        "duplicate_flow": (
+            s.replace("{method: robust,", "{method: robust, method: golden,"),
+            "solver.method: key given twice",
+        ),
         "step_0.001": (s.replace("step: 15", "step: 0.001"), "candidates.step"),
         "step_tiny": (s.replace("step: 15", "step: 1.0e-300"), "candidates.step"),
         "scan_huge": (s.replace("scan: 72", "scan: 100000000000"), "solver.scan"),

@@ -188,8 +188,9 @@ def malformed_models(base: bytes) -> dict[str, bytes]:
         "limits_names_short": _with_header(base, _set("limits.names", ["a", "b"])),
         "limits_not_mapping": _with_header(base, _set("limits", "learnt")),
         "table_all_nan": _with_array(base, "shoulder/table", np.full_like(table, np.nan)),
-        "table_one_nan": _with_array(base, "shoulder/table", np.where(table == table.max(),
-                                                                      np.nan, table)),  # fmt: skip
+        "table_one_nan": _with_array(
+            base, "shoulder/table", np.where(table == table.max(), np.nan, table)
+        ),
         "table_posinf": _with_array(base, "shoulder/table", np.full_like(table, np.inf)),
         "table_all_neginf": _with_array(base, "shoulder/table", np.full_like(table, -np.inf)),
         "table_shape": _with_array(base, "shoulder/table", table[:-1]),
