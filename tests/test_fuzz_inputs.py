@@ -21,6 +21,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
+import pytest
 from conftest import REPO
 
 from romkit.errors import MocapParseError
@@ -134,29 +135,16 @@ def _finite_motion(m) -> None:
     assert np.isfinite(p).all()
 
 
-def test_fuzz_bvh(tmp_path):
-    base = (BASE / "base.bvh").read_bytes()
+@pytest.mark.parametrize(("which", "n", "seed"), [("asf", N_ASF, 2), ("amc", N_AMC, 3)])
+def test_fuzz_asf_amc(tmp_path, which, n, seed):
+    base = {"t.asf": (BASE / "base.asf").read_bytes(), "t.amc": (BASE / "base.amc").read_bytes()}
+
+    def make(rng: np.random.Generator) -> dict[str, bytes]:
+        return {**base, f"t.{which}": mutate(base[f"t.{which}"], rng)}
+
     run_fuzz(
-        "bvh", N_BVH, 1, lambda rng: {"m.bvh": mutate(base, rng)},
-        lambda p: read_bvh(p["m.bvh"]), _finite_motion, (MocapParseError,), tmp_path,
-    )  # fmt: skip
-
-
-def test_fuzz_asf(tmp_path):
-    asf, amc = (BASE / "base.asf").read_bytes(), (BASE / "base.amc").read_bytes()
-    run_fuzz(
-        "asf", N_ASF, 2, lambda rng: {"t.asf": mutate(asf, rng), "t.amc": amc},
-        lambda p: read_motion(p["t.asf"], p["t.amc"]), _finite_motion, (MocapParseError,),
-        tmp_path,
-    )  # fmt: skip
-
-
-def test_fuzz_amc(tmp_path):
-    asf, amc = (BASE / "base.asf").read_bytes(), (BASE / "base.amc").read_bytes()
-    run_fuzz(
-        "amc", N_AMC, 3, lambda rng: {"t.asf": asf, "t.amc": mutate(amc, rng)},
-        lambda p: read_motion(p["t.asf"], p["t.amc"]), _finite_motion, (MocapParseError,),
-        tmp_path,
+        which, n, seed, make, lambda p: read_motion(p["t.asf"], p["t.amc"]), _finite_motion,
+        (MocapParseError,), tmp_path,
     )  # fmt: skip
 
 
@@ -166,20 +154,21 @@ def _finite_scene(scene) -> None:
     assert np.isfinite(scene.grasp_point()[0]).all()
 
 
-def test_fuzz_scene(tmp_path):
-    base = (BASE / "base.yaml").read_bytes()
+#: Readers of one file: base file, cases, seed, reader, check of a valid result, error type.
+SINGLE = {
+    "bvh": ("base.bvh", N_BVH, 1, read_bvh, _finite_motion, MocapParseError),
+    "scene": ("base.yaml", N_SCENE, 4, load_scene, _finite_scene, SceneError),
+}
+
+
+@pytest.mark.parametrize("name", sorted(SINGLE))
+def test_fuzz_single_file_reader(tmp_path, name):
+    fname, n, seed, read, check, error = SINGLE[name]
+    base = (BASE / fname).read_bytes()
     run_fuzz(
-        "scene", N_SCENE, 4, lambda rng: {"s.yaml": mutate(base, rng)},
-        lambda p: load_scene(p["s.yaml"]), _finite_scene, (SceneError,), tmp_path,
+        name, n, seed, lambda rng: {fname: mutate(base, rng)}, lambda p: read(p[fname]),
+        check, (error,), tmp_path,
     )  # fmt: skip
-
-
-def _stored(members: dict[str, bytes]) -> bytes:
-    buf = io.BytesIO()
-    with zipfile.ZipFile(buf, "w", zipfile.ZIP_STORED) as zf:
-        for k, v in members.items():
-            zf.writestr(k, v)
-    return buf.getvalue()
 
 
 def _model_cases(base: bytes) -> Callable[[np.random.Generator], dict[str, bytes]]:
@@ -207,7 +196,7 @@ def _model_cases(base: bytes) -> Callable[[np.random.Generator], dict[str, bytes
                 at = int(rng.integers(len(b)))
                 b[at] = int(rng.integers(256)) if rng.random() < 0.7 else ord(b"9")
             out[k] = bytes(b) if rng.random() < 0.8 else bytes(b[: int(rng.integers(len(b)))])
-        return {"m.npz": _stored(out)}
+        return {"m.npz": make_models._stored_zip(out)}
 
     return make
 
