@@ -131,6 +131,11 @@ def build_parser() -> argparse.ArgumentParser:
     )
     fit.add_argument("--jobs", type=int, default=1, metavar="N", help="worker processes (1)")
     fit.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="run the tasks on a dask.distributed cluster (needs the [dask] extra)",
+    )
+    fit.add_argument(
         "--strict", action="store_true", help="treat a frame-count mismatch as an error"
     )
     fit.add_argument(
@@ -144,9 +149,9 @@ def build_parser() -> argparse.ArgumentParser:
     fit.add_argument(
         "--limit-samples",
         type=int,
-        default=3000,
+        default=0,
         metavar="N",
-        help="samples per angle for the limit fit (3000; 0 for all)",
+        help="samples per angle for the limit fit (0, the default: all)",
     )
     fit.add_argument("--quiet", action="store_true", help="no progress bar")
     fit.set_defaults(func=_cmd_fit)
@@ -296,25 +301,44 @@ def _cmd_fit(args: argparse.Namespace) -> int:
         bar.set_postfix(frames=frames)
         bar.update(n)
 
+    stages: dict = {}
+
+    def stage_progress(name, done, total):
+        if name not in stages:
+            bar.close()
+            stages[name] = tqdm(total=total, desc=name, disable=args.quiet, file=sys.stderr)
+        stages[name].update(done - stages[name].n)
+
     caught: list = []
+    client = None
     try:
         if args.jobs < 1:
             raise ValueError(f"--jobs: expected at least 1, got {args.jobs}")
+        executor = None
+        if args.scheduler:
+            from romkit.rom.fitting import dask_executor
+
+            client, executor = dask_executor(args.scheduler)
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always", RomkitWarning)
             result = fit_takes(
                 args.takes, sides=sides, strict=args.strict, skip_bad=args.skip_bad,
-                jobs=args.jobs, limits=not args.no_limits,
+                jobs=args.jobs, executor=executor, limits=not args.no_limits,
                 limit_samples=args.limit_samples or None,
-                joints=tuple(args.joints), progress=progress,
+                joints=tuple(args.joints), progress=progress, stage_progress=stage_progress,
             )  # fmt: skip
         bar.close()
+        for b in stages.values():
+            b.close()
         result.model.save(args.output)
     except (OSError, MocapParseError, ValueError) as exc:
         bar.close()
         print(f"romkit fit: error: {exc}", file=sys.stderr)
         print("romkit fit: nothing written", file=sys.stderr)
         return 1
+    finally:
+        if client is not None:
+            client.close()
     for note in result.notes:
         print(f"note: {note}")
     for w in caught:

@@ -13,8 +13,7 @@ from romkit.rom.kernels import (
     ConcentrationKDE,
     check_weights,
     fold_labels,
-    heldout_loglik,
-    heldout_mask,
+    heldout_scores,
     log_vm_norm,
     logsumexp_dot,
     rot_kappa_circle,
@@ -42,9 +41,8 @@ def _cs(t: np.ndarray) -> np.ndarray:
 
 def select_nu_circle(t, w, cv, grid) -> tuple[float, np.ndarray]:
     """Held-out log-likelihood of the von Mises KDE for each concentration in `grid`."""
-    mask = heldout_mask(fold_labels(t.shape[0], cv))
     g = np.cos(t[:, None] - t[None, :]) - 1.0
-    scores = np.array([heldout_loglik(k * g + log_vm_norm(k), w, mask) for k in grid])
+    scores = heldout_scores(g, w, fold_labels(t.shape[0], cv), grid, log_vm_norm)
     return float(grid[int(np.nanargmax(scores))]), scores
 
 

@@ -28,8 +28,7 @@ from romkit.rom.kernels import (
     CV_FACTORS,
     check_weights,
     fold_labels,
-    heldout_loglik,
-    heldout_mask,
+    heldout_scores,
     log_vm_norm,
     log_vmf_norm,
     logsumexp_dot,
@@ -191,11 +190,10 @@ class SwingTwistDensity:
         rot_n = rot_kappa_circle(vm_kappa_estimate(tau, w), m)
         if self.twist_bandwidth == "cv" and m >= 4:
             grid = rot_n * CV_FACTORS
-            mask = heldout_mask(fold_labels(m, self.cv))
-            ks = kappa * (d @ d.T - 1.0) + log_vmf_norm(kappa)
+            ks = kappa * np.minimum(d @ d.T - 1.0, 0.0)
             ct = np.cos(tau[:, None] - tau[None, :]) - 1.0
-            scores = np.array([heldout_loglik(ks + v * ct + log_vm_norm(v), w, mask)
-                               for v in grid])  # fmt: skip
+            scores = heldout_scores(ct, w, fold_labels(m, self.cv), grid, log_vm_norm, ks,
+                                    log_vmf_norm(kappa))  # fmt: skip
             nu = float(grid[int(np.nanargmax(scores))])
             self.cv_twist_bandwidths_, self.cv_twist_scores_ = grid, scores
         elif isinstance(self.twist_bandwidth, str):

@@ -1,15 +1,16 @@
 """Fitting a `RomModel` on many takes: a map over files, then a reduce.
 
 Each take is read and turned into per-joint binned statistics and arm angles on
-its own (in a worker process with ``jobs > 1``); statistics are additive, so the
-model is fitted once on their sum.
+its own (in a worker process with ``jobs > 1``, or on any `concurrent.futures.Executor`);
+statistics are additive, so the model is fitted once on their sum, its joints' densities
+and angles' limits again as independent tasks on the same workers.
 """
 
 from __future__ import annotations
 
 import os
 from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import Executor, ProcessPoolExecutor
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -21,7 +22,7 @@ from romkit.rom.features import ARM_JOINTS, DISTAL_AXIS
 from romkit.rom.grid import SwingTwistStats
 from romkit.rom.model import RomModel
 
-__all__ = ["FIT_GRID", "FitResult", "TakeStats", "fit_takes", "take_stats"]
+__all__ = ["FIT_GRID", "FitResult", "TakeStats", "dask_executor", "fit_takes", "take_stats"]
 
 #: (n_theta, n_phi, n_tau) of the density tables `romkit fit` builds: 2 x 2 x 3
 #: degrees cells, about 4 MB of table per joint.
@@ -79,7 +80,7 @@ def _map(
     sides: Sequence[tuple[str, ...]],
     strict: bool,
     grid: tuple[int, int, int],
-    jobs: int,
+    executor: Executor | None,
     progress: Callable[[TakeStats | None, int], None] | None,
     skip_bad: bool,
     joints: tuple[str, ...],
@@ -99,18 +100,52 @@ def _map(
         if progress is not None:
             progress(ts, 1)
 
-    if jobs <= 1:
+    if executor is None:
         for p, sd in zip(paths, sides, strict=True):
             handle(p, lambda p=p, sd=sd: take_stats(p, sd, strict=strict, grid=grid, joints=joints))
         return done, skipped
-    with ProcessPoolExecutor(max_workers=jobs) as pool:
-        futures = [
-            (p, pool.submit(take_stats, p, sd, strict=strict, grid=grid, joints=joints))
-            for p, sd in zip(paths, sides, strict=True)
-        ]
+    futures = [
+        (p, executor.submit(take_stats, p, sd, strict=strict, grid=grid, joints=joints))
+        for p, sd in zip(paths, sides, strict=True)
+    ]
+    try:
         for p, f in futures:
             handle(p, f.result)
+    except BaseException:
+        for _, f in futures:
+            f.cancel()
+        raise
     return done, skipped
+
+
+def dask_executor(address: str):
+    """A client of the dask.distributed scheduler at `address` and its `Executor`.
+
+    Needs the optional ``[dask]`` extra (``pip install romkit[dask]``); close the client
+    when done.
+
+    Returns
+    -------
+    client : dask.distributed.Client
+    executor : concurrent.futures.Executor
+        ``client.get_executor()``, for `fit_takes`.
+
+    Raises
+    ------
+    ValueError
+        If dask.distributed is not installed, or the scheduler cannot be reached.
+    """
+    try:
+        from dask.distributed import Client
+    except ImportError:
+        raise ValueError(
+            "--scheduler needs dask.distributed: pip install 'romkit[dask]'"
+        ) from None
+    try:
+        client = Client(address, timeout=30)
+    except (OSError, TimeoutError) as exc:
+        raise ValueError(f"cannot reach the dask scheduler at {address!r}: {exc}") from None
+    return client, client.get_executor()
 
 
 def fit_takes(
@@ -121,12 +156,14 @@ def fit_takes(
     strict: bool = False,
     skip_bad: bool = False,
     jobs: int = 1,
+    executor: Executor | None = None,
     limits: bool = True,
-    limit_samples: int | None = 3000,
+    limit_samples: int | None = None,
     limit_params: dict | None = None,
     grid: tuple[int, int, int] = FIT_GRID,
     joints: Sequence[str] = ARM_JOINTS,
     progress: Callable[[TakeStats | None, int], None] | None = None,
+    stage_progress: Callable[[str, int, int], None] | None = None,
     random_state: int | None = 0,
 ) -> FitResult:
     """Fit a ROM model on takes (BVH, or AMC beside its ASF).
@@ -144,11 +181,17 @@ def fit_takes(
         Go on when a file cannot be read, listing it in ``skipped``; by default the
         first bad file raises and nothing is fitted.
     jobs : int
-        Worker processes for the map step.
+        Worker processes (a `ProcessPoolExecutor`) for the map step, the joints'
+        densities and the 7 angles' limits, when `executor` is not given.
+    executor : concurrent.futures.Executor, optional
+        Runs the same tasks instead (e.g. a dask.distributed ``Client.get_executor()``);
+        not shut down here. The model does not depend on it (the tasks are seeded).
+        The merge of the per-take statistics (an addition per take) runs here.
     limits : bool
         Also learn the arm's angle limits (emcee).
     limit_samples : int or None
-        Samples per angle for the limit fit (a seeded subset).
+        Samples per angle for the limit fit (a seeded subset); None (default): all,
+        which costs no more (the likelihood runs on binned statistics).
     limit_params : dict, optional
         More settings of the limit estimator (e.g. ``{"n_steps": 3000}``).
     grid : tuple of int
@@ -159,6 +202,9 @@ def fit_takes(
         local rotation relative to the rest pose; the name must exist in every take).
     progress : callable, optional
         Called as ``progress(take_stats_or_None, 1)`` after each file.
+    stage_progress : callable, optional
+        Called as ``stage_progress(stage, done, total)`` in the reduce: ``"densities"``
+        after each joint, ``"limits"`` after each angle.
 
     Raises
     ------
@@ -171,7 +217,17 @@ def fit_takes(
     per_take = [tuple(sd) for sd in sides_per_take] if sides_per_take else [sides] * len(spaths)
     if len(per_take) != len(spaths):
         raise ValueError(f"Expected sides for each of the {len(spaths)} takes, got {len(per_take)}")
-    takes, skipped = _map(spaths, per_take, strict, grid, jobs, progress, skip_bad, tuple(joints))
+    if executor is None and jobs > 1:
+        with ProcessPoolExecutor(max_workers=jobs) as pool:
+            return fit_takes(
+                spaths, sides=sides, sides_per_take=per_take, strict=strict, skip_bad=skip_bad,
+                executor=pool, limits=limits, limit_samples=limit_samples,
+                limit_params=limit_params, grid=grid, joints=joints, progress=progress,
+                stage_progress=stage_progress, random_state=random_state,
+            )  # fmt: skip
+    takes, skipped = _map(
+        spaths, per_take, strict, grid, executor, progress, skip_bad, tuple(joints)
+    )
     notes = [n for t in takes for n in t.notes]
     stats: dict[str, SwingTwistStats] = {}
     for t in takes:
@@ -194,6 +250,8 @@ def fit_takes(
         limit_samples=limit_samples,
         limit_params=limit_params,
         random_state=random_state,
+        executor=executor,
+        progress=stage_progress,
         grid=grid,
     )
     return FitResult(model, takes, skipped, notes)

@@ -18,6 +18,7 @@ __all__ = [
     "fold_labels",
     "heldout_loglik",
     "heldout_mask",
+    "heldout_scores",
     "log_vm_norm",
     "log_vmf_norm",
     "logsumexp_dot",
@@ -146,6 +147,87 @@ def heldout_loglik(log_k: np.ndarray, w: np.ndarray, mask: np.ndarray) -> float:
     with np.errstate(divide="ignore"):
         ll = mx[:, 0] + np.log(log_k @ w) - np.log(den)
     return float(np.sum(w * ll) / np.sum(w))
+
+
+#: Kernel sums below this (float32) are recomputed in float64 with a per-row shift.
+_TINY32 = 1e-30
+
+
+def heldout_scores(
+    g: np.ndarray,
+    w: np.ndarray,
+    labels: np.ndarray,
+    grid: np.ndarray,
+    log_norm,
+    base: np.ndarray | None = None,
+    base_log_norm: float = 0.0,
+) -> np.ndarray:
+    """`heldout_loglik` of the kernels ``exp(c g + log_norm(c) [+ base + base_log_norm])``.
+
+    The same scores as ``heldout_loglik(c * g + log_norm(c) + ..., w, heldout_mask(labels))``
+    for each ``c`` in `grid`, computed without the mask: the kernel matrix is exponentiated
+    in float32 (exponents ``c g + base <= 0``, no shift needed), each fold's own block is
+    zeroed (folds are runs of equal labels, as `fold_labels` makes them) and the held-out
+    weights come from the fold totals. Rows whose float32 sum underflows (a sample far from
+    every training sample of the other folds) are recomputed in float64 with a per-row
+    shift. Scores agree with `heldout_loglik` to ~1e-6 (float32 rounding).
+
+    Parameters
+    ----------
+    g : ndarray, shape (m, m)
+        ``g[j, i] <= 0``: the kernel's exponent per unit concentration (e.g. ``x_j . x_i - 1``).
+    w : ndarray, shape (m,)
+        Sample weights.
+    labels : ndarray of int, shape (m,)
+        Fold of each sample, non-decreasing (`fold_labels`).
+    grid : array-like, shape (k,)
+        Concentrations.
+    log_norm : callable
+        ``log_norm(c)``: the log normaliser of the kernel of concentration ``c``.
+    base : ndarray, shape (m, m), optional
+        A fixed exponent ``<= 0`` added to every kernel (another factor of a product
+        kernel), with its log normaliser `base_log_norm`.
+
+    Returns
+    -------
+    ndarray, shape (k,)
+    """
+    labels = np.asarray(labels)
+    w = np.asarray(w, dtype=float)
+    starts = np.flatnonzero(np.r_[True, labels[1:] != labels[:-1]])
+    ends = np.r_[starts[1:], labels.size]
+    fold_w = np.add.reduceat(w, starts)
+    den = np.sum(w) - np.repeat(fold_w, ends - starts)
+    g32 = np.asarray(g, dtype=np.float32)
+    b32 = None if base is None else np.asarray(base, dtype=np.float32)
+    w32 = w.astype(np.float32)
+    out = np.empty(len(grid))
+    e = np.empty_like(g32)
+    for n, c in enumerate(grid):
+        np.multiply(g32, np.float32(c), out=e)
+        if b32 is not None:
+            e += b32
+        np.exp(e, out=e)
+        if starts.size == labels.size:
+            np.fill_diagonal(e, 0.0)
+        else:
+            for a, b in zip(starts, ends, strict=True):
+                e[a:b, a:b] = 0.0
+        tot = (e @ w32).astype(float)
+        with np.errstate(divide="ignore"):
+            ll = np.log(tot)
+        low = np.flatnonzero(tot < _TINY32)
+        if low.size:  # exact, shifted, for the rows that underflow
+            lk = c * np.asarray(g[low], dtype=float)
+            if base is not None:
+                lk += base[low]
+            lk[labels[low][:, None] == labels[None, :]] = -np.inf
+            mx = np.max(lk, axis=1, keepdims=True)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                ll[low] = mx[:, 0] + np.log(np.exp(lk - mx) @ w)
+        ll += log_norm(c) + base_log_norm - np.log(den)
+        out[n] = float(np.sum(w * ll) / np.sum(w))
+    return out
 
 
 def subsample_index(n: int, m: int) -> np.ndarray:

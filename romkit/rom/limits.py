@@ -90,13 +90,14 @@ from __future__ import annotations
 
 import json
 import warnings
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
+from concurrent.futures import Executor
 from dataclasses import dataclass
 
 import emcee
 import numpy as np
 from scipy.optimize import minimize
-from scipy.special import log_ndtr, ndtr
+from scipy.special import expit, log_ndtr, logit, ndtr
 
 from romkit.arm.angles import ARM_DOF_NAMES
 from romkit.errors import RomkitWarning
@@ -104,11 +105,13 @@ from romkit.rom.reference import JointLimits, jarm_1995_limits
 
 __all__ = [
     "AUTOCORR_FACTOR",
+    "BIN_FRACTION",
     "DEFAULT_PHYSICAL_BOUNDS",
     "DEFAULT_SIGMA_BOUNDS",
     "ConvergenceWarning",
     "EndpointEstimator",
     "LearntLimits",
+    "bin_samples",
     "endpoint_log_likelihood",
     "endpoint_log_pdf",
     "estimate_limits",
@@ -134,6 +137,8 @@ _FALLBACK_BOUNDS = (-_PI, 3 * _PI / 2)
 DEFAULT_SIGMA_BOUNDS = (1e-4, 0.1)
 #: A chain is converged when it is at least this many autocorrelation times long.
 AUTOCORR_FACTOR = 50.0
+#: Bin width of the likelihood's statistics, as a fraction of sigma (see `bin_samples`).
+BIN_FRACTION = 0.1
 #: Samples deeper than this many sigmas inside both endpoints have mass 1 in double.
 _DEEP = 8.3
 _LOG2 = np.log(2.0)
@@ -293,10 +298,49 @@ def endpoint_log_likelihood(
     return lp.sum(axis=-1)
 
 
+def bin_samples(x: np.ndarray, width: float) -> tuple[np.ndarray, np.ndarray]:
+    """Sufficient statistics of samples for the endpoint likelihood: fine-bin means and counts.
+
+    Parameters
+    ----------
+    x : array-like, shape (n,)
+        Samples, sorted increasingly (finite).
+    width : float
+        Bin width (radians); bins start at ``x[0]``.
+
+    Returns
+    -------
+    values : ndarray, shape (m,)
+        Mean of the samples in each non-empty bin, increasing.
+    counts : ndarray, shape (m,)
+        Number of samples in each bin (float).
+
+    Notes
+    -----
+    ``sum_b counts_b f(values_b)`` equals ``sum_i f(x_i)`` up to the second-order term
+    ``sum_b f''(values_b) S_b / 2``, ``S_b`` the within-bin sum of squared deviations
+    (at most ``counts_b width**2 / 4``): for the endpoint log density, ``|f''| <~ 1 /
+    sigma**2``, so a bin width of ``sigma / 20`` changes the log-likelihood by at most
+    ~3e-4 per sample near the endpoints and not at all deep inside (where ``f`` is
+    constant). See `EndpointEstimator` for the width used.
+    """
+    x = np.asarray(x, dtype=float).reshape(-1)
+    if x.size == 0:
+        return x.copy(), np.zeros(0)
+    if not width > 0:
+        raise ValueError(f"Expected `width` > 0, got {width}")
+    k = np.floor((x - x[0]) / width).astype(np.int64)
+    starts = np.flatnonzero(np.r_[True, k[1:] != k[:-1]])
+    counts = np.diff(np.r_[starts, x.size]).astype(float)
+    return np.add.reduceat(x, starts) / counts, counts
+
+
 class _LogPosterior:
     """Vectorised log-posterior of ``theta = (L, U, log sigma[, wL, wU])``, shape ``(m, k)``.
 
     ``k = 5`` with ``dwell=True`` (dwell weights ``wL, wU`` in columns 3 and 4), else 3.
+    The data are sorted values ``x`` with sample counts ``counts`` (the likelihood is
+    ``sum_b counts_b log p(x_b)``): raw samples (counts 1) or `bin_sorted` statistics.
     """
 
     def __init__(
@@ -308,8 +352,12 @@ class _LogPosterior:
         prior_centre: tuple[float, float] | None,
         prior_scale: float,
         dwell: bool = False,
+        counts: np.ndarray | None = None,
     ) -> None:
         self.x = x_sorted
+        # Sample counts of the values (bin means, see `bin_sorted`); ones for raw samples.
+        self.w = np.ones(x_sorted.size) if counts is None else np.asarray(counts, dtype=float)
+        self.cw = np.r_[0.0, np.cumsum(self.w)]
         self.eps = float(outlier_fraction)
         self.bounds = (float(physical_bounds[0]), float(physical_bounds[1]))
         self.log_sigma_bounds = (np.log(sigma_bounds[0]), np.log(sigma_bounds[1]))
@@ -356,6 +404,14 @@ class _LogPosterior:
         d = np.where(wmax > 0, np.where(w0 > 0, d, np.inf), 0.0)
         return np.maximum(d, _DEEP)
 
+    def _edge(self, i0: int, i1: int) -> tuple[np.ndarray, np.ndarray, float]:
+        """Values outside ``[i0, i1)``, their counts, and the total count inside."""
+        if i1 > i0:
+            w = self.w
+            edge = np.concatenate([self.x[:i0], self.x[i1:]])
+            return edge, np.concatenate([w[:i0], w[i1:]]), float(self.cw[i1] - self.cw[i0])
+        return self.x, self.w, 0.0
+
     def log_likelihood(self, theta: np.ndarray) -> np.ndarray:
         """Exact log-likelihood of valid rows (``L < U``, finite ``sigma``)."""
         if self.dwell:
@@ -365,11 +421,7 @@ class _LogPosterior:
         # Samples deep inside [L, U] for every row: their mass is 1 to double precision.
         i0 = int(np.searchsorted(x, np.max(lo + _DEEP * s), side="right"))
         i1 = int(np.searchsorted(x, np.min(hi - _DEEP * s), side="left"))
-        if i1 > i0:
-            edge = np.concatenate([x[:i0], x[i1:]])
-            n_deep = i1 - i0
-        else:
-            edge, n_deep = x, 0
+        edge, we, n_deep = self._edge(i0, i1)
         ll = np.empty(lo.size)
         # Intervals wider than 2 * _DEEP sigmas: log(Phi(b) - Phi(a)) = log_ndtr(min(b, -a))
         # to a relative error below 2 Q(_DEEP) (log-concavity of the normal tail), one call.
@@ -381,9 +433,9 @@ class _LogPosterior:
                 # The outlier floor keeps p > 0: no underflow, so p itself is accurate.
                 c1 = (1.0 - self.eps) / (hw - lw)
                 c2 = self.eps * np.exp(-self.log_width)
-                ll[wide] = np.log(c1 * ndtr(m) + c2).sum(axis=1)
+                ll[wide] = np.log(c1 * ndtr(m) + c2) @ we
             else:
-                ll[wide] = (log_ndtr(m) - np.log(hw - lw)).sum(axis=1)
+                ll[wide] = (log_ndtr(m) - np.log(hw - lw)) @ we
         if not np.all(wide):
             nw = ~wide
             ln, hn, sn = lo[nw, None], hi[nw, None], s[nw, None]
@@ -395,9 +447,9 @@ class _LogPosterior:
                 mass = np.where(flip, ndtr(-a) - ndtr(-b), ndtr(b) - ndtr(a))
                 c1 = (1.0 - self.eps) / (hn - ln)
                 c2 = self.eps * np.exp(-self.log_width)
-                ll[nw] = np.log(c1 * np.maximum(mass, 0.0) + c2).sum(axis=1)
+                ll[nw] = np.log(c1 * np.maximum(mass, 0.0) + c2) @ we
             else:
-                ll[nw] = self._log_pdf(edge[None, :], ln, hn, sn).sum(axis=1)
+                ll[nw] = self._log_pdf(edge[None, :], ln, hn, sn) @ we
         if n_deep:
             deep = -np.log(hi - lo)
             if self.eps > 0:
@@ -415,11 +467,7 @@ class _LogPosterior:
         # Samples deeper than `depth` inside [L, U] for every row: density = the plateau.
         i0 = int(np.searchsorted(x, np.max(lo + depth * s), side="right"))
         i1 = int(np.searchsorted(x, np.min(hi - depth * s), side="left"))
-        if i1 > i0:
-            edge = np.concatenate([x[:i0], x[i1:]])
-            n_deep = i1 - i0
-        else:
-            edge, n_deep = x, 0
+        edge, we, n_deep = self._edge(i0, i1)
         ll = np.empty(lo.size)
         eps = self.eps
         c2 = eps * np.exp(-self.log_width)
@@ -437,11 +485,11 @@ class _LogPosterior:
             if eps > 0:
                 # All terms positive and p >= c2 > 0: the linear sum is accurate.
                 p = cp * ndtr(m) + cg * np.exp(-0.5 * m * m)
-                ll[wide] = np.log((1.0 - eps) * p + c2).sum(axis=1)
+                ll[wide] = np.log((1.0 - eps) * p + c2) @ we
             else:
                 with np.errstate(divide="ignore"):
                     lp = np.logaddexp(np.log(cp) + log_ndtr(m), np.log(cg) - 0.5 * m * m)
-                ll[wide] = lp.sum(axis=1)
+                ll[wide] = lp @ we
         if not np.all(wide):
             nw = ~wide
             ln, hn, sn = lo[nw, None], hi[nw, None], s[nw, None]
@@ -452,9 +500,9 @@ class _LogPosterior:
                 mass = np.where(flip, ndtr(-a) - ndtr(-b), ndtr(b) - ndtr(a))
                 p = w0[nw, None] * np.maximum(mass, 0.0) / (hn - ln)
                 p += (wln * np.exp(-0.5 * a * a) + wun * np.exp(-0.5 * b * b)) / (sn * _SQRT_2PI)
-                ll[nw] = np.log((1.0 - eps) * p + c2).sum(axis=1)
+                ll[nw] = np.log((1.0 - eps) * p + c2) @ we
             else:
-                ll[nw] = self._log_pdf(edge[None, :], ln, hn, sn, wln, wun).sum(axis=1)
+                ll[nw] = self._log_pdf(edge[None, :], ln, hn, sn, wln, wun) @ we
         if n_deep:
             with np.errstate(divide="ignore"):
                 deep = np.log(w0) - np.log(hi - lo)
@@ -472,6 +520,39 @@ class _LogPosterior:
             lp[ok] = lp[ok] + ll
             lp[ok] = np.where(np.isnan(lp[ok]), -np.inf, lp[ok])
         return lp
+
+
+class _Unbounded:
+    """The log-posterior in the sampler's coordinates: ``log sigma`` as a logit.
+
+    ``u = logit((log sigma - a) / (b - a))`` for the prior's bounds ``[a, b]`` of ``log
+    sigma``, with the log-Jacobian ``log((b - a) s (1 - s))``, ``s = expit(u)``, added: the
+    same posterior, with no wall where ``sigma`` piles up at a bound (real takes often put
+    it at its upper bound), which halves the autocorrelation times.
+    """
+
+    def __init__(self, post: _LogPosterior) -> None:
+        self.post = post
+        self.a, b = post.log_sigma_bounds
+        self.span = b - self.a
+
+    def log_jacobian(self, u: np.ndarray) -> np.ndarray:
+        z = u[:, 2]
+        return np.log(self.span) - np.logaddexp(0.0, z) - np.logaddexp(0.0, -z)
+
+    def to_theta(self, u: np.ndarray) -> np.ndarray:
+        theta = np.array(u, dtype=float, ndmin=2)
+        theta[:, 2] = self.a + self.span * expit(theta[:, 2])
+        return theta
+
+    def from_theta(self, theta: np.ndarray) -> np.ndarray:
+        u = np.array(theta, dtype=float, ndmin=2)
+        u[:, 2] = logit(np.clip((u[:, 2] - self.a) / self.span, 1e-9, 1.0 - 1e-9))
+        return u
+
+    def __call__(self, u: np.ndarray) -> np.ndarray:
+        u = np.atleast_2d(np.asarray(u, dtype=float))
+        return self.post(self.to_theta(u)) + self.log_jacobian(u)
 
 
 # --------------------------------------------------------------------------------------
@@ -493,10 +574,11 @@ class EndpointEstimator:
     n_walkers : int, default 32
         Number of emcee walkers (at least twice the number of parameters: 10 with
         dwell, 6 without).
-    n_steps : int, default 1500
+    n_steps : int, default 1000
         Steps kept after burn-in. Convergence needs ``n_steps >= 50 * tau``; with the
-        differential-evolution moves used, ``tau`` is about 10-20 steps.
-    n_burn : int, default 200
+        differential-evolution moves used (and ``sigma`` sampled as a logit), ``tau`` is
+        about 10-18 steps.
+    n_burn : int, default 100
         Burn-in steps, discarded.
     dwell : bool, default False
         Model end-range dwell: point masses of weights ``wL, wU`` at the endpoints (see
@@ -574,8 +656,8 @@ class EndpointEstimator:
     def __init__(
         self,
         n_walkers: int = 32,
-        n_steps: int = 1500,
-        n_burn: int = 200,
+        n_steps: int = 1000,
+        n_burn: int = 100,
         dwell: bool = False,
         outlier_fraction: float = 1e-3,
         prior: str = "flat",
@@ -733,11 +815,23 @@ class EndpointEstimator:
         self.n_samples_ = int(x.size)
 
         dwell = bool(self.dwell)
-        post = _LogPosterior(
-            x, self.outlier_fraction, bounds, self.sigma_bounds, centre, self.prior_scale, dwell
-        )
+
+        def posterior(width: float) -> _LogPosterior:
+            values, counts = bin_samples(x, width)
+            return _LogPosterior(
+                values, self.outlier_fraction, bounds, self.sigma_bounds, centre,
+                self.prior_scale, dwell, counts,
+            )  # fmt: skip
+
+        # The start on bins fine for every sigma the prior allows (or a 1e-5 of the
+        # range, for huge takes), the sampling on bins fine for the sigmas near it.
+        s_min = float(self.sigma_bounds[0])
+        width0 = max(BIN_FRACTION * s_min, 1e-5 * (x[-1] - x[0]))
+        t0 = self._start(posterior(width0), x)
+        self.bin_width_ = max(BIN_FRACTION * max(float(np.exp(t0[2])), s_min), width0)
+        post = posterior(self.bin_width_)
+        self.n_bins_ = int(post.x.size)
         nd = post.ndim
-        t0 = self._start(post, x)
         nw = int(self.n_walkers)
         s0 = np.exp(t0[2])
         # Small ball: a fraction of the posterior width of an endpoint, ~ max(s, range/n),
@@ -762,11 +856,12 @@ class EndpointEstimator:
         p0[bad] = t0
 
         moves = [(emcee.moves.DEMove(), 0.9), (emcee.moves.StretchMove(), 0.1)]
-        sampler = emcee.EnsembleSampler(nw, nd, post, vectorize=True, moves=moves)
+        target = _Unbounded(post)
+        sampler = emcee.EnsembleSampler(nw, nd, target, vectorize=True, moves=moves)
         sampler.random_state = np.random.RandomState(int(rng.integers(2**31 - 1))).get_state()
-        state = p0
+        state = target.from_theta(p0)
         if int(self.n_burn) > 0:
-            state = sampler.run_mcmc(p0, int(self.n_burn))
+            state = sampler.run_mcmc(state, int(self.n_burn))
             sampler.reset()
         sampler.run_mcmc(state, int(self.n_steps))
 
@@ -779,8 +874,9 @@ class EndpointEstimator:
         self.acceptance_fraction_ = float(np.mean(sampler.acceptance_fraction))
 
         thin = max(int(self.thin), 1)
-        flat = sampler.get_chain(flat=True, thin=thin).copy()
-        self.log_prob_ = sampler.get_log_prob(flat=True, thin=thin)
+        flat_u = sampler.get_chain(flat=True, thin=thin)
+        self.log_prob_ = sampler.get_log_prob(flat=True, thin=thin) - target.log_jacobian(flat_u)
+        flat = target.to_theta(flat_u)
         flat[:, 2] = np.exp(flat[:, 2])
         self.chain_ = flat
         q = np.percentile(flat, [2.5, 50.0, 97.5], axis=0)
@@ -1019,6 +1115,13 @@ def _per_dof_bounds(physical_bounds, names: Sequence[str]) -> list[tuple[float, 
     return [(float(a), float(b)) for a, b in arr]
 
 
+def _fit_quietly(est: EndpointEstimator, x: np.ndarray) -> EndpointEstimator:
+    """`EndpointEstimator.fit` without its warning (reported once by `estimate_limits`)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ConvergenceWarning)
+        return est.fit(x)
+
+
 def estimate_limits(
     V: np.ndarray,
     names: Sequence[str] = ARM_DOF_NAMES,
@@ -1028,6 +1131,8 @@ def estimate_limits(
     physical_bounds=None,
     random_state=None,
     source: str = "learnt (romkit.rom.limits)",
+    executor: Executor | None = None,
+    progress: Callable[[int, int], None] | None = None,
     **params,
 ) -> LearntLimits:
     """Learn the endpoints of every angle of a take (one `EndpointEstimator` per column).
@@ -1047,6 +1152,12 @@ def estimate_limits(
         Seeds every angle's fit (independent streams).
     source : str
         Stored in the result.
+    executor : concurrent.futures.Executor, optional
+        Fits the angles in parallel (one task per angle; the estimators and their data
+        are pickled to the workers). Results do not depend on it: each angle has its
+        own seeded stream.
+    progress : callable, optional
+        Called as ``progress(done, total)`` after each angle.
     **params
         Passed to `EndpointEstimator` (``dwell``, ``n_walkers``, ``n_steps``, ``n_burn``,
         ``outlier_fraction``, ``prior_scale``, ``max_samples``, ...).
@@ -1078,19 +1189,29 @@ def estimate_limits(
     seeds = np.random.SeedSequence(
         _as_rng(random_state).integers(2**63 - 1) if random_state is not None else None
     ).spawn(len(names))
-    rows = []
-    for j in range(len(names)):
-        est = EndpointEstimator(
+    ests = [
+        EndpointEstimator(
             prior=prior,
             prior_limits=centres[j],
             physical_bounds=bounds[j],
             random_state=np.random.default_rng(seeds[j]),
             **params,
         )
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", ConvergenceWarning)
-            est.fit(V[:, j])
-        rows.append(est)
+        for j in range(len(names))
+    ]
+    if executor is None:
+        rows = []
+        for j, est in enumerate(ests):
+            rows.append(_fit_quietly(est, V[:, j]))
+            if progress is not None:
+                progress(j + 1, len(names))
+    else:
+        futures = [executor.submit(_fit_quietly, est, V[:, j]) for j, est in enumerate(ests)]
+        rows = []
+        for j, f in enumerate(futures):
+            rows.append(f.result())
+            if progress is not None:
+                progress(j + 1, len(names))
     bad = [n for n, e in zip(names, rows, strict=True) if not e.converged_]
     if bad:
         warnings.warn(

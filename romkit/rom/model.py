@@ -10,6 +10,8 @@ densities of arm postures `densities(v)`.
 from __future__ import annotations
 
 import os
+from collections.abc import Callable
+from concurrent.futures import Executor
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -41,14 +43,32 @@ CONVENTIONS = {
 }
 
 
+def _fit_density(st: SwingTwistStats, density_params: dict[str, Any]) -> SwingTwistDensity:
+    # the bone axis the statistics were taken about
+    return SwingTwistDensity(axis=st.frame[2], **density_params).fit_stats(st)
+
+
 def fit_joint_densities(
-    stats: dict[str, SwingTwistStats], **density_params: Any
+    stats: dict[str, SwingTwistStats],
+    *,
+    executor: Executor | None = None,
+    progress: Callable[[int, int], None] | None = None,
+    **density_params: Any,
 ) -> dict[str, SwingTwistDensity]:
-    """Fit one `SwingTwistDensity` per joint from merged statistics (the reduce step)."""
+    """Fit one `SwingTwistDensity` per joint from merged statistics (the reduce step).
+
+    With `executor`, one task per joint; ``progress(done, total)`` after each joint.
+    """
+    if executor is None:
+        pending = {j: (lambda st=st: _fit_density(st, density_params)) for j, st in stats.items()}
+    else:
+        futures = {j: executor.submit(_fit_density, st, density_params) for j, st in stats.items()}
+        pending = {j: f.result for j, f in futures.items()}
     out = {}
-    for joint, st in stats.items():
-        axis = st.frame[2]  # the bone axis the statistics were taken about
-        out[joint] = SwingTwistDensity(axis=axis, **density_params).fit_stats(st)
+    for joint, get in pending.items():
+        out[joint] = get()
+        if progress is not None:
+            progress(len(out), len(stats))
     return out
 
 
@@ -84,9 +104,11 @@ class RomModel:
         angles: np.ndarray | None = None,
         *,
         provenance: dict[str, Any] | None = None,
-        limit_samples: int | None = 3000,
+        limit_samples: int | None = None,
         limit_params: dict[str, Any] | None = None,
         random_state: int | None = 0,
+        executor: Executor | None = None,
+        progress: Callable[[str, int, int], None] | None = None,
         **density_params: Any,
     ) -> RomModel:
         """A model from merged per-joint statistics and the pooled arm angles.
@@ -99,18 +121,38 @@ class RomModel:
             Arm angles for the learnt limits; no limits when None.
         limit_samples : int or None
             The emcee limit fit uses a seeded random subset of this many samples
-            per angle (None: all).
+            per angle (None, the default: all).
         limit_params : dict, optional
             More settings of `romkit.rom.limits.EndpointEstimator` (e.g. ``n_steps``).
+        executor : concurrent.futures.Executor, optional
+            Fits the joints' densities and the angles' limits as parallel tasks.
+        progress : callable, optional
+            ``progress(stage, done, total)``, stage ``"densities"`` or ``"limits"``.
         **density_params
             Passed to `SwingTwistDensity` (bandwidths, grid, ...).
         """
-        densities = fit_joint_densities(stats, **density_params)
+
+        def stage(name: str) -> Callable[[int, int], None] | None:
+            return None if progress is None else (lambda d, t: progress(name, d, t))
+
+        want_limits = angles is not None and len(angles) and any(j in stats for j in ARM_JOINTS)
+        if executor is not None:  # submit the densities first: they run beside the limits
+            futures = {j: executor.submit(_fit_density, st, density_params)
+                       for j, st in stats.items()}  # fmt: skip
+        else:
+            densities = fit_joint_densities(stats, progress=stage("densities"), **density_params)
         limits = None
-        if angles is not None and len(angles) and any(j in stats for j in ARM_JOINTS):
+        if want_limits:
             limits = estimate_limits(
-                angles, max_samples=limit_samples, random_state=random_state, **(limit_params or {})
-            )
+                angles, max_samples=limit_samples, random_state=random_state,
+                executor=executor, progress=stage("limits"), **(limit_params or {}),
+            )  # fmt: skip
+        if executor is not None:
+            densities = {}
+            for j, f in futures.items():
+                densities[j] = f.result()
+                if progress is not None:
+                    progress("densities", len(densities), len(futures))
         return cls(densities, limits, provenance)
 
     # ------------------------------------------------------------------ evaluation

@@ -13,8 +13,7 @@ from romkit.rom.kernels import (
     ConcentrationKDE,
     check_weights,
     fold_labels,
-    heldout_loglik,
-    heldout_mask,
+    heldout_scores,
     log_vmf_norm,
     logsumexp_dot,
     rot_kappa_sphere,
@@ -53,9 +52,8 @@ def select_kappa_sphere(x, w, cv, grid) -> tuple[float, np.ndarray]:
 
     Returns the best concentration and the scores, shape (len(grid),).
     """
-    mask = heldout_mask(fold_labels(x.shape[0], cv))
-    g = x @ x.T - 1.0
-    scores = np.array([heldout_loglik(k * g + log_vmf_norm(k), w, mask) for k in grid])
+    g = np.minimum(x @ x.T - 1.0, 0.0)
+    scores = heldout_scores(g, w, fold_labels(x.shape[0], cv), grid, log_vmf_norm)
     return float(grid[int(np.nanargmax(scores))]), scores
 
 
