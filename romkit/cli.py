@@ -304,8 +304,9 @@ def _cmd_fit(args: argparse.Namespace) -> int:
     stages: dict = {}
 
     def stage_progress(name, done, total):
-        if name not in stages:
-            bar.close()
+        if name not in stages:  # a new stage: the earlier bars are done
+            for b in (bar, *stages.values()):
+                b.close()
             stages[name] = tqdm(total=total, desc=name, disable=args.quiet, file=sys.stderr)
         stages[name].update(done - stages[name].n)
 

@@ -165,12 +165,13 @@ def heldout_scores(
     """`heldout_loglik` of the kernels ``exp(c g + log_norm(c) [+ base + base_log_norm])``.
 
     The same scores as ``heldout_loglik(c * g + log_norm(c) + ..., w, heldout_mask(labels))``
-    for each ``c`` in `grid`, computed without the mask: the kernel matrix is exponentiated
-    in float32 (exponents ``c g + base <= 0``, no shift needed), each fold's own block is
-    zeroed (folds are runs of equal labels, as `fold_labels` makes them) and the held-out
-    weights come from the fold totals. Rows whose float32 sum underflows (a sample far from
-    every training sample of the other folds) are recomputed in float64 with a per-row
-    shift. Scores agree with `heldout_loglik` to ~1e-6 (float32 rounding).
+    for each ``c`` in `grid`, computed without the mask: each fold's own block (folds are
+    runs of equal labels, as `fold_labels` makes them) is set to ``-inf`` once, `g` and
+    `base` are shifted once by their row maxima over the other folds, the kernel matrix
+    is exponentiated in float32 and summed with one matrix-vector product per ``c``; the
+    held-out weights come from the fold totals. Rows whose float32 sum still underflows
+    (possible only with `base`) are recomputed in float64 with their exact shift. Scores
+    agree with `heldout_loglik` to ~1e-6 (float32 rounding).
 
     Parameters
     ----------
@@ -198,26 +199,39 @@ def heldout_scores(
     ends = np.r_[starts[1:], labels.size]
     fold_w = np.add.reduceat(w, starts)
     den = np.sum(w) - np.repeat(fold_w, ends - starts)
-    g32 = np.asarray(g, dtype=np.float32)
-    b32 = None if base is None else np.asarray(base, dtype=np.float32)
+
+    def own_blocks(a: np.ndarray, value: float) -> None:
+        if starts.size == labels.size:
+            np.fill_diagonal(a, value)
+        else:
+            for i0, i1 in zip(starts, ends, strict=True):
+                a[i0:i1, i0:i1] = value
+
+    def shifted(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``a`` minus its row maxima over the other folds (float32), and those maxima."""
+        a32 = np.array(a, dtype=np.float32)
+        own_blocks(a32, -np.inf)
+        top = np.max(a32, axis=1)
+        top = np.where(np.isfinite(top), top, 0.0).astype(np.float32)
+        a32 -= top[:, None]
+        return a32, top.astype(float)
+
+    gs, g_top = shifted(g)
+    bs, b_top = (None, 0.0) if base is None else shifted(base)
     w32 = w.astype(np.float32)
     out = np.empty(len(grid))
-    e = np.empty_like(g32)
+    e = np.empty_like(gs)
     for n, c in enumerate(grid):
-        np.multiply(g32, np.float32(c), out=e)
-        if b32 is not None:
-            e += b32
+        # exponents c (g - max g) + (base - max base) <= 0; own folds are -inf (exp 0)
+        np.multiply(gs, np.float32(c), out=e)
+        if bs is not None:
+            e += bs
         np.exp(e, out=e)
-        if starts.size == labels.size:
-            np.fill_diagonal(e, 0.0)
-        else:
-            for a, b in zip(starts, ends, strict=True):
-                e[a:b, a:b] = 0.0
         tot = (e @ w32).astype(float)
         with np.errstate(divide="ignore"):
-            ll = np.log(tot)
+            ll = np.log(tot) + c * g_top + b_top
         low = np.flatnonzero(tot < _TINY32)
-        if low.size:  # exact, shifted, for the rows that underflow
+        if low.size:  # exact, shifted by the true row maximum, where float32 underflows
             lk = c * np.asarray(g[low], dtype=float)
             if base is not None:
                 lk += base[low]

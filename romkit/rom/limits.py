@@ -138,7 +138,7 @@ DEFAULT_SIGMA_BOUNDS = (1e-4, 0.1)
 #: A chain is converged when it is at least this many autocorrelation times long.
 AUTOCORR_FACTOR = 50.0
 #: Bin width of the likelihood's statistics, as a fraction of sigma (see `bin_samples`).
-BIN_FRACTION = 0.1
+BIN_FRACTION = 0.05
 #: Samples deeper than this many sigmas inside both endpoints have mass 1 in double.
 _DEEP = 8.3
 _LOG2 = np.log(2.0)
