@@ -85,11 +85,22 @@ def test_heldout_scores_equal_the_masked_reference(cv, with_base):
     assert int(np.argmax(got)) == int(np.argmax(want))
 
 
-def _fit(**kw):
+@pytest.fixture(scope="module")
+def short_take(tmp_path_factory):
+    """The first 400 frames of a sample take (a BVH cut at the text level)."""
+    lines = (SAMPLES / "synth_arm_c.bvh").read_text().splitlines()
+    at = next(i for i, line in enumerate(lines) if line.startswith("Frames:"))
+    lines[at] = "Frames: 400"
+    path = tmp_path_factory.mktemp("take") / "short.bvh"
+    path.write_text("\n".join(lines[: at + 2 + 400]) + "\n")
+    return path
+
+
+def _fit(path, **kw):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ConvergenceWarning)  # short chains, for speed
         return fit_takes(
-            [SAMPLES / "synth_arm_c.bvh"],
+            [path],
             sides=("right",),
             grid=(30, 60, 20),
             limit_params={"n_steps": 150, "n_burn": 20},
@@ -108,19 +119,19 @@ def _assert_same_model(a, b):
 
 
 @pytest.fixture(scope="module")
-def serial_model():
-    return _fit()
+def serial_model(short_take):
+    return _fit(short_take)
 
 
-def test_executor_path_gives_the_serial_model(serial_model):
+def test_executor_path_gives_the_serial_model(serial_model, short_take):
     stages = []
     with ThreadPoolExecutor(max_workers=2) as pool:
-        model = _fit(executor=pool, stage_progress=lambda *a: stages.append(a))
+        model = _fit(short_take, executor=pool, stage_progress=lambda *a: stages.append(a))
     _assert_same_model(serial_model, model)
     assert ("limits", 7, 7) in stages and ("densities", 3, 3) in stages
 
 
-def test_dask_local_cluster_gives_the_serial_model(serial_model):
+def test_dask_local_cluster_gives_the_serial_model(serial_model, short_take):
     distributed = pytest.importorskip("distributed")
     with (
         distributed.LocalCluster(
@@ -128,5 +139,5 @@ def test_dask_local_cluster_gives_the_serial_model(serial_model):
         ) as cluster,
         distributed.Client(cluster) as client,
     ):
-        model = _fit(executor=client.get_executor())
+        model = _fit(short_take, executor=client.get_executor())
     _assert_same_model(serial_model, model)
