@@ -37,7 +37,7 @@ def tiled_bvh(src: Path, factor: float, out: Path) -> int:
     frames = lines[at + 2 :]
     frames = [f for f in frames if f.strip()]
     body = frames[1:]
-    n = max(1, int(round(factor * len(frames)))) - 1
+    n = max(1, round(factor * len(frames))) - 1
     reps, rest = divmod(n, len(body))
     with out.open("w") as fh:
         fh.write("\n".join(lines[:at]) + f"\nFrames: {n + 1}\n" + lines[at + 1] + "\n")

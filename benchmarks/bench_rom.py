@@ -8,6 +8,13 @@ map (`SwingTwistDensity.accumulate` per take) and a reduce (``+``), then `fit_st
 Evaluation is timed for the table and for the exact (unbinned) KDE on the same rotations;
 the table's error is measured against the exact KDE where the density is above 1% of its
 maximum (over the probe set). Figures are minima over repeats, medians beside them.
+
+This times the density tables only (binning, bandwidth choice and smoothing), not what
+`romkit fit` does as a whole (reading, arm angles, limits): `bench_fit.py` times the
+command. The bandwidth choice (held-out log-likelihood over 13 concentrations, 5
+contiguous folds, on the statistics' reservoir of at most 2000 samples) is timed with
+the mask-free float32 scores `romkit` uses (`heldout_scores`) and with the masked
+float64 reference (`heldout_loglik`), on the same reservoir, with the choices compared.
 """
 
 from __future__ import annotations
@@ -21,6 +28,14 @@ from scipy.stats import vonmises_fisher
 
 from romkit.io.atomic import atomic_write
 from romkit.rom.density import SwingTwistDensity
+from romkit.rom.kernels import (
+    fold_labels,
+    heldout_loglik,
+    heldout_mask,
+    heldout_scores,
+    log_vm_norm,
+    log_vmf_norm,
+)
 from romkit.rom.swing_twist import quat_from_swing_twist
 
 JOINTS = {  # name: (rest bone axis, mixture means, concentrations)
@@ -55,6 +70,51 @@ def timed(fn, repeats):
     return min(ts), float(np.median(ts)), out
 
 
+def bandwidth_choice(est: SwingTwistDensity) -> dict:
+    """CPU s of the swing and twist selections, new vs reference, and both choices."""
+    st = est.stats_
+    d, tau, w = st.keep_dir, st.keep_tau, st.keep_w
+    labels = fold_labels(d.shape[0], est.cv)
+    g = np.minimum(d @ d.T - 1.0, 0.0)
+    ct = np.cos(tau[:, None] - tau[None, :]) - 1.0
+    ks, kn = est.cv_bandwidths_, est.cv_twist_bandwidths_
+    kappa = float(ks[int(np.nanargmax(est.cv_scores_))])
+    base = kappa * g
+
+    def new():
+        return (
+            heldout_scores(g, w, labels, ks, log_vmf_norm),
+            heldout_scores(ct, w, labels, kn, log_vm_norm, base, log_vmf_norm(kappa)),
+        )
+
+    def ref():
+        mask = heldout_mask(labels)
+        return (
+            np.array([heldout_loglik(k * g + log_vmf_norm(k), w, mask) for k in ks]),
+            np.array(
+                [
+                    heldout_loglik(base + log_vmf_norm(kappa) + v * ct + log_vm_norm(v), w, mask)
+                    for v in kn
+                ]
+            ),
+        )
+
+    t0 = time.process_time()
+    a = new()
+    t1 = time.process_time()
+    b = ref()
+    t2 = time.process_time()
+    same = all(int(np.nanargmax(x)) == int(np.nanargmax(y)) for x, y in zip(a, b, strict=True))
+    diff = max(float(np.max(np.abs(x - y))) for x, y in zip(a, b, strict=True))
+    return {
+        "cv_new_s": t1 - t0,
+        "cv_ref_s": t2 - t1,
+        "cv_same_choice": same,
+        "cv_max_score_diff": diff,
+        "cv_samples": int(d.shape[0]),
+    }
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--frames", type=int, default=1_000_000, help="frames per joint")
@@ -78,6 +138,7 @@ def main() -> None:
         t_map = time.perf_counter() - t0
         est.fit_stats(stats)
         t_fit = time.perf_counter() - t0
+        cv = bandwidth_choice(est)
         probe = generate(axis, means, kappas, args.probe, seed=100 + j)
         big = generate(axis, means, kappas, args.evals, seed=200 + j)
         tt, tt_med, _ = timed(lambda: est.score_samples(big), args.repeats)  # noqa: B023
@@ -92,7 +153,7 @@ def main() -> None:
             "exact_evals_per_s": args.probe / te, "exact_evals_per_s_median": args.probe / te_med,
             "speedup": (args.evals / tt) / (args.probe / te),
             "median_rel_err": float(np.median(rel)), "p99_rel_err": float(np.percentile(rel, 99)),
-            "probe_above_1pct": float(keep.mean()),
+            "probe_above_1pct": float(keep.mean()), **cv,
         })  # fmt: skip
     total = time.perf_counter() - t_all
     fit_total = sum(r["fit_s"] for r in rows)
@@ -104,11 +165,18 @@ def main() -> None:
               f"{r['table_evals_per_s']:11.3g} {r['exact_evals_per_s']:11.3g} "
               f"{r['speedup']:9.3g} {r['median_rel_err']:8.2%} "
               f"{r['p99_rel_err']:8.2%}")  # fmt: skip
+    for r in rows:
+        print(f"bandwidth choice {r['joint']:10s}: {r['cv_new_s']:.2f} CPU s "
+              f"(masked float64 reference {r['cv_ref_s']:.2f} s, "
+              f"{r['cv_ref_s'] / max(r['cv_new_s'], 1e-9):.1f}x) on {r['cv_samples']} samples; "
+              f"same choice: {r['cv_same_choice']}, max score difference "
+              f"{r['cv_max_score_diff']:.1e}")  # fmt: skip
     ok_fit = fit_total <= 60.0
     ok_rate = min(r["table_evals_per_s"] for r in rows) >= 2e6
     ok_err = all(r["median_rel_err"] <= 0.01 and r["p99_rel_err"] <= 0.05 for r in rows)
     print(
-        f"fit of {len(rows)} joints x {args.frames} frames: {fit_total:.1f} s "
+        f"density tables only (bin + bandwidth + smooth, not `romkit fit`: see bench_fit.py) "
+        f"of {len(rows)} joints x {args.frames} frames: {fit_total:.1f} s "
         f"(target <= 60 s: {'PASS' if ok_fit else 'FAIL'}); whole run {total:.1f} s"
     )
     print(

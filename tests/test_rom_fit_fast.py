@@ -10,8 +10,14 @@ import pytest
 from conftest import SAMPLES
 
 from romkit.rom.fitting import fit_takes
-from romkit.rom.kernels import fold_labels, heldout_loglik, heldout_mask, heldout_scores
-from romkit.rom.kernels import log_vm_norm, log_vmf_norm
+from romkit.rom.kernels import (
+    fold_labels,
+    heldout_loglik,
+    heldout_mask,
+    heldout_scores,
+    log_vm_norm,
+    log_vmf_norm,
+)
 from romkit.rom.limits import (
     BIN_FRACTION,
     ConvergenceWarning,

@@ -138,9 +138,7 @@ def dask_executor(address: str):
     try:
         from dask.distributed import Client
     except ImportError:
-        raise ValueError(
-            "--scheduler needs dask.distributed: pip install 'romkit[dask]'"
-        ) from None
+        raise ValueError("--scheduler needs dask.distributed: pip install 'romkit[dask]'") from None
     try:
         client = Client(address, timeout=30)
     except (OSError, TimeoutError) as exc:
