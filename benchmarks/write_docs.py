@@ -24,7 +24,8 @@ REPO = HERE.parent
 BENCHMARKS = [
     ("BVH loading and forward kinematics", "bench_io.py", []),
     ("Analytic IK and cost evaluations", "bench_ik.py", []),
-    ("ROM fitting and density evaluation", "bench_rom.py", []),
+    ("ROM density tables and evaluation", "bench_rom.py", []),
+    ("romkit fit, whole command", "bench_fit.py", []),
     ("Grasp solver", "bench_grasp.py", ["--scenes", "200", "--baseline-scenes", "30"]),
 ]
 

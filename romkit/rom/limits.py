@@ -1200,18 +1200,14 @@ def estimate_limits(
         for j in range(len(names))
     ]
     if executor is None:
-        rows = []
-        for j, est in enumerate(ests):
-            rows.append(_fit_quietly(est, V[:, j]))
-            if progress is not None:
-                progress(j + 1, len(names))
+        pending = [lambda j=j, e=e: _fit_quietly(e, V[:, j]) for j, e in enumerate(ests)]
     else:
-        futures = [executor.submit(_fit_quietly, est, V[:, j]) for j, est in enumerate(ests)]
-        rows = []
-        for j, f in enumerate(futures):
-            rows.append(f.result())
-            if progress is not None:
-                progress(j + 1, len(names))
+        pending = [executor.submit(_fit_quietly, e, V[:, j]).result for j, e in enumerate(ests)]
+    rows = []
+    for get in pending:
+        rows.append(get())
+        if progress is not None:
+            progress(len(rows), len(names))
     bad = [n for n, e in zip(names, rows, strict=True) if not e.converged_]
     if bad:
         warnings.warn(

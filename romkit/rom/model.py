@@ -48,6 +48,23 @@ def _fit_density(st: SwingTwistStats, density_params: dict[str, Any]) -> SwingTw
     return SwingTwistDensity(axis=st.frame[2], **density_params).fit_stats(st)
 
 
+def _submit_densities(stats, executor, density_params) -> dict[str, Callable[[], Any]]:
+    """Per joint, a callable returning its fitted density (a task on `executor`, if any)."""
+    if executor is None:
+        return {j: (lambda st=st: _fit_density(st, density_params)) for j, st in stats.items()}
+    futures = {j: executor.submit(_fit_density, st, density_params) for j, st in stats.items()}
+    return {j: f.result for j, f in futures.items()}
+
+
+def _collect(pending: dict[str, Callable[[], Any]], progress) -> dict[str, SwingTwistDensity]:
+    out = {}
+    for joint, get in pending.items():
+        out[joint] = get()
+        if progress is not None:
+            progress(len(out), len(pending))
+    return out
+
+
 def fit_joint_densities(
     stats: dict[str, SwingTwistStats],
     *,
@@ -59,17 +76,7 @@ def fit_joint_densities(
 
     With `executor`, one task per joint; ``progress(done, total)`` after each joint.
     """
-    if executor is None:
-        pending = {j: (lambda st=st: _fit_density(st, density_params)) for j, st in stats.items()}
-    else:
-        futures = {j: executor.submit(_fit_density, st, density_params) for j, st in stats.items()}
-        pending = {j: f.result for j, f in futures.items()}
-    out = {}
-    for joint, get in pending.items():
-        out[joint] = get()
-        if progress is not None:
-            progress(len(out), len(stats))
-    return out
+    return _collect(_submit_densities(stats, executor, density_params), progress)
 
 
 class RomModel:
@@ -136,23 +143,17 @@ class RomModel:
             return None if progress is None else (lambda d, t: progress(name, d, t))
 
         want_limits = angles is not None and len(angles) and any(j in stats for j in ARM_JOINTS)
-        if executor is not None:  # submit the densities first: they run beside the limits
-            futures = {j: executor.submit(_fit_density, st, density_params)
-                       for j, st in stats.items()}  # fmt: skip
-        else:
-            densities = fit_joint_densities(stats, progress=stage("densities"), **density_params)
-        limits = None
+        pending = _submit_densities(stats, executor, density_params)
+        if executor is None:
+            densities = _collect(pending, stage("densities"))
+        limits = None  # with an executor the densities' tasks run beside the limits
         if want_limits:
             limits = estimate_limits(
                 angles, max_samples=limit_samples, random_state=random_state,
                 executor=executor, progress=stage("limits"), **(limit_params or {}),
             )  # fmt: skip
         if executor is not None:
-            densities = {}
-            for j, f in futures.items():
-                densities[j] = f.result()
-                if progress is not None:
-                    progress("densities", len(densities), len(futures))
+            densities = _collect(pending, stage("densities"))
         return cls(densities, limits, provenance)
 
     # ------------------------------------------------------------------ evaluation
