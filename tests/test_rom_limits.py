@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import contextlib
 import json
-import time
 import warnings
 from pathlib import Path
 
@@ -290,10 +289,7 @@ def test_estimate_limits_seven_angles_and_state_roundtrip(tmp_path):
     hi = np.radians([150, 120, 70, 140, 80, 70, 30])
     n = 3000
     V = rng.uniform(lo, hi, (n, 7)) + np.radians(1.0) * rng.standard_normal((n, 7))
-    t = time.perf_counter()
-    learnt = estimate_limits(V, random_state=0)
-    elapsed = time.perf_counter() - t
-    assert elapsed < 40.0  # ~8 s here; the target of the default run is < 20 s
+    learnt = estimate_limits(V, random_state=0)  # timings: benchmarks/bench_fit.py
     assert isinstance(learnt, LearntLimits)
     assert learnt.names == ARM_DOF_NAMES
     assert np.all(learnt.converged)
