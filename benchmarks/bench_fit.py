@@ -135,21 +135,22 @@ def main() -> None:
         cmds["fit 1x --jobs 2"] = [*cmds["fit 1x"], "--jobs", "2"]
         order = ["info", "fit 1x", "fit 1x --jobs 2"] + [c for c in cmds if c not in
                  ("info", "fit 1x", "fit 1x --jobs 2")]  # fmt: skip
+        print(f"{'command (' + args.take + ')':34s} {'CPU s':>8s} {'wall s':>8s} "
+              f"{'peak MB':>8s} {'CPU / info':>10s}", flush=True)  # fmt: skip
         for name in order:
             (tmp / "m.npz").unlink(missing_ok=True)
-            res["commands"][name] = run(cmds[name])
+            r = res["commands"][name] = run(cmds[name])
+            flag = "" if r["rc"] == 0 else f"  [exit {r['rc']}] {r['stderr'][-200:]}"
+            print(
+                f"romkit {name:27s} {r['cpu_s']:8.2f} {r['wall_s']:8.2f} {r['peak_mb']:8.0f} "
+                f"{r['cpu_s'] / res['commands']['info']['cpu_s']:10.2f}{flag}",
+                flush=True,
+            )
         res["stages"] = {"cmu/01_01": stages(sys.executable, take),
                          "synth_arm_a": stages(sys.executable, REPO / "mocap_samples" /
                                                "synth_arm_a.bvh")}  # fmt: skip
     c = res["commands"]
     base = c["info"]["cpu_s"]
-    print(f"{'command (' + args.take + ')':34s} {'CPU s':>8s} {'wall s':>8s} {'peak MB':>8s} "
-          f"{'CPU / info':>10s}")  # fmt: skip
-    for name in order:
-        r = c[name]
-        flag = "" if r["rc"] == 0 else f"  [exit {r['rc']}] {r['stderr'][-200:]}"
-        print(f"romkit {name:27s} {r['cpu_s']:8.2f} {r['wall_s']:8.2f} {r['peak_mb']:8.0f} "
-              f"{r['cpu_s'] / base:10.2f}{flag}")  # fmt: skip
     for label, st in res["stages"].items():
         s = st["stages"]
         was = old.get(label, {}).get("cpu_s", {})

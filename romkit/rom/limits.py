@@ -580,6 +580,9 @@ class EndpointEstimator:
         about 10-18 steps.
     n_burn : int, default 100
         Burn-in steps, discarded.
+    max_steps : int, optional
+        A chain still shorter than ``50 * tau`` after `n_steps` is extended (to about
+        ``55 * tau``) up to this many kept steps; default ``3 * n_steps``.
     dwell : bool, default False
         Model end-range dwell: point masses of weights ``wL, wU`` at the endpoints (see
         the module docstring, also for why it is off by default). Data that rest at the
@@ -627,9 +630,12 @@ class EndpointEstimator:
     log_prob_ : ndarray, shape (n_draws,)
         Log-posterior of each draw.
     autocorr_time_ : ndarray, shape (k,)
-        Integrated autocorrelation times in steps of ``(L, U, log sigma[, wL, wU])``.
+        Integrated autocorrelation times in steps of the sampled ``(L, U, logit of log
+        sigma[, wL, wU])`` (see `_Unbounded`).
+    n_steps_ : int
+        Steps kept (`n_steps`, or more when the chain was extended).
     converged_ : bool
-        ``n_steps >= 50 * max(autocorr_time_)``.
+        ``n_steps_ >= 50 * max(autocorr_time_)``.
     acceptance_fraction_ : float
         Mean acceptance fraction of the walkers.
     map_ : ndarray, shape (k,)
@@ -658,6 +664,7 @@ class EndpointEstimator:
         n_walkers: int = 32,
         n_steps: int = 1000,
         n_burn: int = 100,
+        max_steps: int | None = None,
         dwell: bool = False,
         outlier_fraction: float = 1e-3,
         prior: str = "flat",
@@ -672,6 +679,7 @@ class EndpointEstimator:
         self.n_walkers = n_walkers
         self.n_steps = n_steps
         self.n_burn = n_burn
+        self.max_steps = max_steps
         self.dwell = dwell
         self.outlier_fraction = outlier_fraction
         self.prior = prior
@@ -800,7 +808,7 @@ class EndpointEstimator:
         Warns
         -----
         ConvergenceWarning
-            When ``n_steps < 50 * max(autocorr_time_)``.
+            When ``n_steps_ < 50 * max(autocorr_time_)`` (after extending to `max_steps`).
         """
         bounds, centre = self._check_params()
         x = np.asarray(x, dtype=float).reshape(-1)
@@ -864,13 +872,20 @@ class EndpointEstimator:
             state = sampler.run_mcmc(state, int(self.n_burn))
             sampler.reset()
         sampler.run_mcmc(state, int(self.n_steps))
-
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            tau = np.asarray(sampler.get_autocorr_time(tol=0), dtype=float)
+        n_max = 3 * int(self.n_steps) if self.max_steps is None else int(self.max_steps)
+        while True:  # extend a chain that is too short, up to `max_steps`
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                tau = np.asarray(sampler.get_autocorr_time(tol=0), dtype=float)
+            tmax = float(np.max(tau)) if np.all(np.isfinite(tau)) else np.inf
+            n_done = sampler.iteration
+            if n_done >= AUTOCORR_FACTOR * tmax or n_done >= n_max:
+                break
+            want = AUTOCORR_FACTOR * tmax * 1.1 if np.isfinite(tmax) else n_max
+            sampler.run_mcmc(None, int(min(n_max, max(want, n_done + 100))) - n_done)
         self.autocorr_time_ = tau
-        tmax = float(np.max(tau)) if np.all(np.isfinite(tau)) else np.inf
-        self.converged_ = bool(int(self.n_steps) >= AUTOCORR_FACTOR * tmax)
+        self.n_steps_ = int(n_done)
+        self.converged_ = bool(n_done >= AUTOCORR_FACTOR * tmax)
         self.acceptance_fraction_ = float(np.mean(sampler.acceptance_fraction))
 
         thin = max(int(self.thin), 1)
@@ -912,7 +927,7 @@ class EndpointEstimator:
         self.sigma_at_bound_ = bool(self.sigma_interval_[1] > 0.95 * self.sigma_bounds[1])
         if not self.converged_:
             warnings.warn(
-                f"MCMC chain of {int(self.n_steps)} steps is shorter than "
+                f"MCMC chain of {self.n_steps_} steps is shorter than "
                 f"{AUTOCORR_FACTOR:g} autocorrelation times (max tau = {tmax:.1f} steps); "
                 "increase n_steps",
                 ConvergenceWarning,
