@@ -104,6 +104,44 @@ def compare_limits(new: dict, old: dict) -> list[str]:
     return rows
 
 
+def summarise(res: dict, old: dict) -> None:
+    """Print the per-stage figures, the limits' comparison and the targets; sets res['targets']."""
+    c = res["commands"]
+    base = c["info"]["cpu_s"]
+    for label, st in res["stages"].items():
+        s = st["stages"]
+        was = old.get(label, {}).get("cpu_s", {})
+        print(f"stages of fit_takes on {label} (CPU s, in-process): read+angles+stats "
+              f"{s['read_angles_stats']:.2f}, densities {s['densities']:.2f} "
+              f"(before: {was.get('densities', float('nan')):.2f}), limits {s['limits']:.2f} "
+              f"(before: {was.get('limits', float('nan')):.2f})")  # fmt: skip
+    r1 = c["fit 1x"]["cpu_s"] / base
+    targets = {"fit 1x <= 10x info (CPU)": (r1, r1 <= 10.0)}
+    if "fit 16x" in c:
+        r16 = c["fit 16x"]["cpu_s"] / c["fit 1x"]["cpu_s"]
+        targets["fit 16x <= 3x fit 1x (CPU)"] = (r16, r16 <= 3.0)
+    rj = c["fit 1x --jobs 2"]["wall_s"] / c["fit 1x"]["wall_s"]
+    targets["--jobs 2 faster than --jobs 1 (wall ratio)"] = (rj, rj < 1.0)
+    n_in = n_all = 0
+    for label, st in res["stages"].items():
+        if label not in old:
+            continue
+        rows = compare_limits(st, old[label])
+        inside = sum(r[-1] for r in rows)
+        n_in, n_all = n_in + inside, n_all + len(rows)
+        print(f"limits on {label}: {inside}/{len(rows)} new medians inside the old 95% intervals"
+              f"; bandwidths (kappa, nu) now {st['bandwidths']}, before "
+              f"{old[label].get('bandwidths')}")  # fmt: skip
+        for name, side, v, lo, hi, ok in rows:
+            if not ok:
+                print(f"  outside: {name} {side} {v:.2f} deg, old interval [{lo:.2f}, {hi:.2f}]")
+    frac = n_in / max(n_all, 1)
+    targets["limits inside the old 95% intervals (fraction)"] = (frac, n_in == n_all)
+    for name, (v, ok) in targets.items():
+        print(f"target {name}: {v:.2f} {'PASS' if ok else 'FAIL'}")
+    res["targets"] = {k: {"value": float(v), "pass": bool(ok)} for k, (v, ok) in targets.items()}
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--mocap", type=Path, default=REPO.parent / "shared" / "mocap")
@@ -149,39 +187,7 @@ def main() -> None:
         res["stages"] = {"cmu/01_01": stages(sys.executable, take),
                          "synth_arm_a": stages(sys.executable, REPO / "mocap_samples" /
                                                "synth_arm_a.bvh")}  # fmt: skip
-    c = res["commands"]
-    base = c["info"]["cpu_s"]
-    for label, st in res["stages"].items():
-        s = st["stages"]
-        was = old.get(label, {}).get("cpu_s", {})
-        print(f"stages of fit_takes on {label} (CPU s, in-process): read+angles+stats "
-              f"{s['read_angles_stats']:.2f}, densities {s['densities']:.2f} "
-              f"(before: {was.get('densities', float('nan')):.2f}), limits {s['limits']:.2f} "
-              f"(before: {was.get('limits', float('nan')):.2f})")  # fmt: skip
-    r1 = c["fit 1x"]["cpu_s"] / base
-    targets = {"fit 1x <= 10x info (CPU)": (r1, r1 <= 10.0)}
-    if "fit 16x" in c:
-        r16 = c["fit 16x"]["cpu_s"] / c["fit 1x"]["cpu_s"]
-        targets["fit 16x <= 3x fit 1x (CPU)"] = (r16, r16 <= 3.0)
-    rj = c["fit 1x --jobs 2"]["wall_s"] / c["fit 1x"]["wall_s"]
-    targets["--jobs 2 faster than --jobs 1 (wall ratio)"] = (rj, rj < 1.0)
-    inside_all = True
-    for label, st in res["stages"].items():
-        if label not in old:
-            continue
-        rows = compare_limits(st, old[label])
-        inside = sum(r[-1] for r in rows)
-        inside_all &= inside == len(rows)
-        print(f"limits on {label}: {inside}/{len(rows)} new medians inside the old 95% intervals"
-              f"; bandwidths (kappa, nu) now {st['bandwidths']}, before "
-              f"{old[label].get('bandwidths')}")  # fmt: skip
-        for name, side, v, lo, hi, ok in rows:
-            if not ok:
-                print(f"  outside: {name} {side} {v:.2f} deg, old interval [{lo:.2f}, {hi:.2f}]")
-    targets["limits inside the old 95% intervals"] = (float(inside_all), inside_all)
-    for name, (v, ok) in targets.items():
-        print(f"target {name}: {v:.2f} {'PASS' if ok else 'FAIL'}")
-    res["targets"] = {k: {"value": v, "pass": ok} for k, (v, ok) in targets.items()}
+    summarise(res, old)
     if args.json:
         sys.path.insert(0, str(REPO))
         from romkit.io.atomic import atomic_write
