@@ -213,7 +213,8 @@ def test_short_chain_warns():
         est.fit(x)
     assert not est.converged_
     assert issubclass(ConvergenceWarning, RomkitWarning)
-    assert est.chain_.shape == (40 * 32, 3)
+    # extended to max_steps (3 x n_steps by default), still too short: reported
+    assert est.n_steps_ == 120 and est.chain_.shape == (120 * 32, 3)
 
 
 def test_seeded_runs_are_reproducible():
