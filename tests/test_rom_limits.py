@@ -214,7 +214,8 @@ def test_short_chain_warns():
         est.fit(x)
     assert not est.converged_
     assert issubclass(ConvergenceWarning, RomkitWarning)
-    assert est.chain_.shape == (40 * 32, 3)
+    # extended to max_steps (3 x n_steps by default), still too short: reported
+    assert est.n_steps_ == 120 and est.chain_.shape == (120 * 32, 3)
 
 
 def test_seeded_runs_are_reproducible():
@@ -290,7 +291,7 @@ def test_estimate_limits_seven_angles_and_state_roundtrip(tmp_path):
     hi = np.radians([150, 120, 70, 140, 80, 70, 30])
     n = 3000
     V = rng.uniform(lo, hi, (n, 7)) + np.radians(1.0) * rng.standard_normal((n, 7))
-    learnt = estimate_limits(V, random_state=0)  # its speed: benchmarks, not tests
+    learnt = estimate_limits(V, random_state=0)  # timings: benchmarks/bench_fit.py
     assert isinstance(learnt, LearntLimits)
     assert learnt.names == ARM_DOF_NAMES
     assert np.all(learnt.converged)
