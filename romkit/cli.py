@@ -199,6 +199,19 @@ def build_parser() -> argparse.ArgumentParser:
     ptake.add_argument("--side", choices=["left", "right"], default="right")
     ptake.add_argument("-o", "--output", required=True, metavar="PNG")
     ptake.set_defaults(func=_cmd_plot_take)
+
+    examples = sub.add_parser(
+        "examples",
+        help="copy the example scenes and sample takes into a folder",
+        description=(
+            "Copy the example grasp scenes (scenes/*.yaml) and the sample takes they and the "
+            "README use (*.bvh with their *.truth.json) into DIR, keeping the layout, so "
+            "`romkit grasp DIR/scenes/mug.yaml` runs. Existing files are kept unless --force."
+        ),
+    )
+    examples.add_argument("directory", metavar="DIR", help="folder to copy into (created)")
+    examples.add_argument("--force", action="store_true", help="overwrite existing files")
+    examples.set_defaults(func=_cmd_examples)
     return parser
 
 
@@ -399,6 +412,25 @@ def _cmd_plot_take(args: argparse.Namespace) -> int:
     return _plot(args, make)
 
 
+def _cmd_examples(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from romkit.examples import copy_examples
+
+    try:
+        written, kept = copy_examples(args.directory, force=args.force)
+    except OSError as exc:
+        print(f"romkit examples: error: {exc}", file=sys.stderr)
+        return 1
+    for path in written:
+        print(f"wrote {path}")
+    for path in kept:
+        print(f"kept {path} (exists; --force to overwrite)")
+    scene = Path(args.directory) / "scenes" / "mug.yaml"
+    print(f"next: romkit grasp {scene}")
+    return 0
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit status."""
     parser = build_parser()
@@ -408,6 +440,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("romkit: interrupted", file=sys.stderr)
         return 130
+    except ModuleNotFoundError as exc:  # pictures without the optional viz extra
+        if (exc.name or "").split(".")[0] not in ("pyvista", "vtk", "matplotlib"):
+            raise
+        print(f"romkit: error: pictures need {exc.name}: pip install 'romkit[viz]'", file=sys.stderr)
+        return 1
     except BrokenPipeError:  # output piped into a program that stopped reading (head)
         import os
 

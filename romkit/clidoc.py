@@ -46,15 +46,33 @@ def cli_markdown() -> str:
     return "\n".join(parts)
 
 
-def main(out: str | None = None) -> Path:
-    """Write docs/cli.md (or `out`)."""
+def main(out: str | None = None) -> Path | None:
+    """Write docs/cli.md of the checkout (or `out`).
+
+    Parameters
+    ----------
+    out : str, optional
+        The file to write. Without it, and outside a checkout (no ``docs/`` beside the
+        package), the page is printed to standard output instead.
+
+    Returns
+    -------
+    Path or None
+        The file written, or None when printed.
+    """
     from romkit.io.atomic import atomic_write
 
-    path = Path(out) if out else Path(__file__).resolve().parents[1] / "docs" / "cli.md"
+    docs = Path(__file__).resolve().parents[1] / "docs"
+    if out is None and not docs.is_dir():
+        sys.stdout.write(cli_markdown())
+        return None
+    path = Path(out) if out else docs / "cli.md"
     with atomic_write(path, "w", newline="\n") as fh:
         fh.write(cli_markdown())
     return path
 
 
 if __name__ == "__main__":
-    print(main(sys.argv[1] if len(sys.argv) > 1 else None))
+    written = main(sys.argv[1] if len(sys.argv) > 1 else None)
+    if written is not None:
+        print(written)

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from scipy.special import iv
 from scipy.stats import vonmises, vonmises_fisher
+from sklearn.exceptions import NotFittedError
 
 from romkit.rom.circular import CircularKDE
 from romkit.rom.kernels import log_vmf_norm, rot_kappa_circle, rot_kappa_sphere
@@ -146,5 +147,5 @@ def test_errors_and_unfitted():
         SphereKDE().fit(np.ones(4))
     with pytest.raises(ValueError, match="sample_weight"):
         SphereKDE().fit(np.eye(3), sample_weight=[1, 2])
-    with pytest.raises(RuntimeError, match="not fitted"):
+    with pytest.raises(NotFittedError, match="not fitted"):
         CircularKDE().score_samples([0.0])

@@ -8,8 +8,10 @@ any interval of length 2 pi, e.g. ``[-pi, pi)``.
 from __future__ import annotations
 
 import numpy as np
+from sklearn.utils.validation import check_array
 
 from romkit.rom.kernels import (
+    check_n_features,
     ConcentrationKDE,
     check_weights,
     fold_labels,
@@ -24,15 +26,31 @@ from romkit.rom.kernels import (
 __all__ = ["CircularKDE", "check_angles", "select_nu_circle"]
 
 
-def check_angles(t, name: str = "X") -> np.ndarray:
-    """Validate angles, shape (n,) or (n, 1), as a flat float array."""
-    t = np.asarray(t, dtype=float)
+def check_angles(t, name: str = "X", min_samples: int = 0, estimator=None) -> np.ndarray:
+    """Validate angles as a flat float array.
+
+    Parameters
+    ----------
+    t : array-like, shape (n,) or (n, 1)
+        Angles, radians, finite.
+    name : str
+        The argument's name in error messages.
+    min_samples : int
+        Fewest samples accepted (1 when fitting).
+    estimator : object, optional
+        Named in `sklearn.utils.check_array`'s messages.
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        The angles.
+    """
+    t = check_array(t, dtype=float, ensure_2d=False, allow_nd=True,
+                    ensure_min_samples=min_samples, estimator=estimator, input_name=name)  # fmt: skip
     if t.ndim == 2 and t.shape[1] == 1:
         t = t[:, 0]
     if t.ndim != 1:
         raise ValueError(f"Expected `{name}` to have shape (n,) or (n, 1), got {t.shape}")
-    if not np.all(np.isfinite(t)):
-        raise ValueError(f"Expected `{name}` to hold finite angles")
     return t
 
 
@@ -76,9 +94,24 @@ class CircularKDE(ConcentrationKDE):
         Kish effective sample size.
     """
 
-    def fit(self, X, sample_weight=None) -> CircularKDE:
-        """Fit to angles `X`, shape (n,) or (n, 1); returns self."""
-        t = check_angles(X)
+    def fit(self, X, y=None, sample_weight=None) -> CircularKDE:
+        """Fit to angles.
+
+        Parameters
+        ----------
+        X : array-like, shape (n,) or (n, 1)
+            Angles, radians, at least one.
+        y : None
+            Ignored; present for the scikit-learn API.
+        sample_weight : array-like, shape (n,), optional
+            Non-negative weights, not all zero.
+
+        Returns
+        -------
+        CircularKDE
+            This estimator, fitted.
+        """
+        t = check_angles(X, min_samples=1, estimator=self)
         w = check_weights(sample_weight, t.shape[0])
 
         def rule_of_thumb(d, w, n):
@@ -87,16 +120,41 @@ class CircularKDE(ConcentrationKDE):
         return self._fit_samples(t, w, rule_of_thumb, select_nu_circle, 1)
 
     def score_samples(self, X) -> np.ndarray:
-        """Log density at angles `X`, shape (m,) or (m, 1) -> (m,)."""
+        """Log density at angles.
+
+        Parameters
+        ----------
+        X : array-like, shape (m,) or (m, 1)
+            Angles, radians.
+
+        Returns
+        -------
+        ndarray, shape (m,)
+            Log density, per radian.
+        """
         self._check_fitted()
-        t = check_angles(X)
+        check_n_features(self, X)
+        t = check_angles(X, estimator=self)
         nu = self.bandwidth_
         with np.errstate(divide="ignore"):
             log_w = np.log(self.weights_)
         return logsumexp_dot(nu * _cs(t), _cs(self.X_), log_w, nu) + log_vm_norm(nu)
 
     def sample(self, n_samples: int = 1, random_state=None) -> np.ndarray:
-        """Draw `n_samples` angles in ``[-pi, pi)``, shape (n_samples,)."""
+        """Draw angles from the density.
+
+        Parameters
+        ----------
+        n_samples : int
+            How many.
+        random_state : int, numpy.random.Generator or None
+            Seed of `numpy.random.default_rng`.
+
+        Returns
+        -------
+        ndarray, shape (n_samples,)
+            Angles in ``[-pi, pi)``.
+        """
         self._check_fitted()
         rng = np.random.default_rng(random_state)
         idx = rng.choice(self.X_.shape[0], size=n_samples, p=self.weights_)

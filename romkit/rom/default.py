@@ -7,7 +7,10 @@ capture of the user's. Regenerate it from the repository root with
 
     python -m romkit.rom.default
 
-The output is deterministic; a test checks the shipped file against a refit.
+The output is deterministic; a test checks the shipped file against a refit. Outside a
+checkout (an installed wheel) the takes are read from the packaged examples
+(`romkit.examples`) and the output file must be given: ``python -m romkit.rom.default
+rom.npz`` (the installed package is never written to).
 """
 
 from __future__ import annotations
@@ -28,11 +31,29 @@ DEFAULT_TAKES = (
 )
 
 
-def fit_default_model(root: str | Path = ".") -> FitResult:
-    """Fit the default model on the sample takes under `root`."""
+def fit_default_model(root: str | Path | None = None) -> FitResult:
+    """Fit the default model on the sample takes.
+
+    Parameters
+    ----------
+    root : str or path-like, optional
+        The repository root holding `DEFAULT_TAKES`; by default the takes are read from
+        `romkit.examples.examples_root` (the checkout's ``mocap_samples`` or the wheel's
+        packaged copy).
+
+    Returns
+    -------
+    FitResult
+        The fit; its model's provenance names the takes by `DEFAULT_TAKES`.
+    """
+    from romkit.examples import examples_root
     from romkit.synth import read_truth
 
-    paths = [Path(root) / p for p in DEFAULT_TAKES]
+    if root is None:
+        base = examples_root()
+        paths = [base / Path(p).relative_to("mocap_samples") for p in DEFAULT_TAKES]
+    else:
+        paths = [Path(root) / p for p in DEFAULT_TAKES]
     # Only the arms that explore (a one-arm take's other arm idles).
     sides = [tuple(read_truth(p)[1]["sides"]) for p in paths]
     # Longer chains than `romkit fit`'s default, so every angle's chain converges.
@@ -45,11 +66,38 @@ def fit_default_model(root: str | Path = ".") -> FitResult:
 
 
 def main(out: str | Path | None = None) -> Path:
-    """Write the default model (to romkit/data/ by default); returns its path."""
-    path = Path(out) if out else Path(__file__).resolve().parents[1] / "data" / DEFAULT_MODEL
-    fit_default_model(Path(__file__).resolve().parents[2]).model.save(path)
-    return path
+    """Write the default model.
+
+    Parameters
+    ----------
+    out : str or path-like, optional
+        The model file; by default ``romkit/data/`` of the checkout. Required outside a
+        checkout.
+
+    Returns
+    -------
+    Path
+        The file written.
+
+    Raises
+    ------
+    ValueError
+        `out` is missing outside a checkout.
+    """
+    checkout = Path(__file__).resolve().parents[2]
+    if out is None:
+        if not (checkout / DEFAULT_TAKES[0]).is_file():
+            raise ValueError(
+                "outside a romkit checkout, give the output file: "
+                "python -m romkit.rom.default rom.npz"
+            )
+        out = Path(__file__).resolve().parents[1] / "data" / DEFAULT_MODEL
+    fit_default_model().model.save(out)
+    return Path(out)
 
 
 if __name__ == "__main__":
-    print(main(sys.argv[1] if len(sys.argv) > 1 else None))
+    try:
+        print(main(sys.argv[1] if len(sys.argv) > 1 else None))
+    except ValueError as exc:
+        raise SystemExit(f"python -m romkit.rom.default: error: {exc}") from None

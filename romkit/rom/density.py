@@ -16,6 +16,8 @@ from __future__ import annotations
 
 import numpy as np
 from scipy.stats import vonmises_fisher
+from sklearn.base import BaseEstimator, DensityMixin
+from sklearn.utils.validation import check_array, check_is_fitted
 
 from romkit.rom.grid import (
     SwingTwistGrid,
@@ -25,6 +27,7 @@ from romkit.rom.grid import (
     smooth_table,
 )
 from romkit.rom.kernels import (
+    check_n_features,
     CV_FACTORS,
     check_weights,
     fold_labels,
@@ -46,14 +49,18 @@ __all__ = ["SwingTwistDensity"]
 _CHUNK = 1 << 16
 
 
-def _check_quat(q) -> np.ndarray:
-    q = np.asarray(q, dtype=float)
+def _check_quat(q, fitting: bool = False, estimator=None) -> np.ndarray:
+    """Quaternions (n, 4); when `fitting`, at least one and all finite (`check_array`)."""
+    if fitting:
+        q = check_array(q, dtype=float, ensure_2d=False, allow_nd=True, estimator=estimator)
+    else:  # evaluation: NaN rows give NaN (no finiteness pass over millions of frames)
+        q = np.asarray(q, dtype=float)
     if q.ndim != 2 or q.shape[1] != 4:
         raise ValueError(f"Expected `X` to have shape (n, 4), got {q.shape}")
     return q
 
 
-class SwingTwistDensity:
+class SwingTwistDensity(DensityMixin, BaseEstimator):
     """Kernel density of a ball joint's rotations in swing-twist coordinates.
 
     Parameters
@@ -120,8 +127,21 @@ class SwingTwistDensity:
         return d @ f.T, tau, sing
 
     def accumulate(self, X, sample_weight=None) -> SwingTwistStats:
-        """Statistics of quaternions `X`, shape (n, 4), without fitting (the map step)."""
-        q = _check_quat(X)
+        """Statistics of quaternions, without fitting (the map step).
+
+        Parameters
+        ----------
+        X : array-like, shape (n, 4)
+            Quaternions, scalar-last, at least one.
+        sample_weight : array-like, shape (n,), optional
+            Non-negative weights.
+
+        Returns
+        -------
+        SwingTwistStats
+            Additive statistics for `fit_stats`.
+        """
+        q = _check_quat(X, fitting=True, estimator=self)
         d, tau, sing = self._bone(q)
         return self._stats(d, tau, check_weights(sample_weight, q.shape[0]), sing)
 
@@ -148,16 +168,48 @@ class SwingTwistDensity:
         return st
 
     # ---- fit ----------------------------------------------------------------------------
-    def fit(self, X, sample_weight=None) -> SwingTwistDensity:
-        """Fit to quaternions `X`, shape (n, 4), scalar-last; returns self."""
+    def fit(self, X, y=None, sample_weight=None) -> SwingTwistDensity:
+        """Fit to rotations.
+
+        Parameters
+        ----------
+        X : array-like, shape (n, 4)
+            Quaternions, scalar-last, at least one non-singular.
+        y : None
+            Ignored; present for the scikit-learn API.
+        sample_weight : array-like, shape (n,), optional
+            Non-negative weights, not all zero.
+
+        Returns
+        -------
+        SwingTwistDensity
+            This estimator, fitted.
+        """
         return self.fit_stats(self.accumulate(X, sample_weight))
 
     def fit_swing_twist(self, d, tau, sample_weight=None) -> SwingTwistDensity:
         """Fit to swing directions `d` (n, 3) and twists `tau` (n,); returns self."""
         return self.fit_stats(self.accumulate_swing_twist(d, tau, sample_weight))
 
-    def partial_fit(self, X, sample_weight=None) -> SwingTwistDensity:
-        """Add quaternions `X` (n, 4) to the statistics and refit (bandwidths re-chosen)."""
+    def partial_fit(self, X, y=None, sample_weight=None) -> SwingTwistDensity:
+        """Add rotations to the statistics and refit (bandwidths re-chosen).
+
+        Parameters
+        ----------
+        X : array-like, shape (n, 4)
+            Quaternions, scalar-last.
+        y : None
+            Ignored; present for the scikit-learn API.
+        sample_weight : array-like, shape (n,), optional
+            Non-negative weights.
+
+        Returns
+        -------
+        SwingTwistDensity
+            This estimator, refitted.
+        """
+        if hasattr(self, "n_features_in_"):
+            check_n_features(self, X)
         st = self.accumulate(X, sample_weight)
         if hasattr(self, "stats_"):
             st = self.stats_ + st
@@ -221,12 +273,32 @@ class SwingTwistDensity:
         self.n_singular_ = int(stats.extra.get("n_singular", 0))
         self.table_ = smooth_table(stats.counts, stats.grid, kappa, nu)
         self.samples_ = stats.extra.get("samples")
+        self.n_features_in_ = 4
         return self
 
     # ---- evaluate -----------------------------------------------------------------------
-    def _check_fitted(self):
-        if not hasattr(self, "table_"):
-            raise RuntimeError("This SwingTwistDensity is not fitted yet; call `fit` first")
+    def _check_fitted(self) -> None:
+        check_is_fitted(self, "table_")
+
+    def score(self, X, y=None) -> float:
+        """Mean log-likelihood of rotations, over the non-singular ones.
+
+        The mean (see `SphereKDE.score`); singular rotations (NaN in `score_samples`) are
+        left out, as `fit` leaves them out.
+
+        Parameters
+        ----------
+        X : array-like, shape (n, 4)
+            Quaternions, scalar-last.
+        y : None
+            Ignored; present for the scikit-learn API.
+
+        Returns
+        -------
+        float
+            ``nanmean(score_samples(X))``.
+        """
+        return float(np.nanmean(self.score_samples(X)))
 
     def score_samples(self, X, exact: bool = False) -> np.ndarray:
         """Log density at quaternions `X`, shape (n, 4) -> (n,); NaN where singular.
@@ -235,6 +307,7 @@ class SwingTwistDensity:
         evaluates the unbinned KDE of the kept samples instead of the table.
         """
         self._check_fitted()
+        check_n_features(self, X)
         q = _check_quat(X)
         if exact:
             d, tau, sing = self._bone(q)
@@ -375,4 +448,5 @@ class SwingTwistDensity:
         sub = {k[6:]: v for k, v in state.items() if k.startswith("stats.")}
         self.stats_ = SwingTwistStats.from_state(sub) if sub else None
         self.samples_ = None
+        self.n_features_in_ = 4
         return self

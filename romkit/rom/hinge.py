@@ -11,16 +11,19 @@ from __future__ import annotations
 
 import numpy as np
 from scipy.spatial.transform import Rotation
+from sklearn.base import BaseEstimator, DensityMixin
+from sklearn.utils.validation import check_array, check_is_fitted
 
 from romkit.rom.circular import CircularKDE
-from romkit.rom.kernels import check_weights
+from romkit.rom.kernels import check_n_features, check_weights
 from romkit.rom.swing_twist import wrap_angle
 
 __all__ = ["HingeDensity"]
 
 
-def _check_quat(q) -> np.ndarray:
-    q = np.asarray(q, dtype=float)
+def _check_quat(q, min_samples: int = 0, estimator=None) -> np.ndarray:
+    q = check_array(q, dtype=float, ensure_2d=False, allow_nd=True,
+                    ensure_min_samples=min_samples, estimator=estimator)  # fmt: skip
     if q.ndim != 2 or q.shape[1] != 4:
         raise ValueError(f"Expected `X` to have shape (n, 4), got {q.shape}")
     n = np.linalg.norm(q, axis=1, keepdims=True)
@@ -35,7 +38,7 @@ def _flexion_off_axis(q: np.ndarray, axis: np.ndarray) -> tuple[np.ndarray, np.n
     return wrap_angle(2.0 * np.arctan2(p, q[:, 3])), 2.0 * np.arccos(np.clip(c, 0.0, 1.0))
 
 
-class HingeDensity:
+class HingeDensity(DensityMixin, BaseEstimator):
     """Density of a hinge joint's flexion, with its axis estimated from the data.
 
     Parameters
@@ -67,9 +70,24 @@ class HingeDensity:
         self.cv = cv
         self.axis_hint = axis_hint
 
-    def fit(self, X, sample_weight=None) -> HingeDensity:
-        """Fit to rotations `X`, quaternions (n, 4) scalar-last; returns self."""
-        q = _check_quat(X)
+    def fit(self, X, y=None, sample_weight=None) -> HingeDensity:
+        """Fit to rotations.
+
+        Parameters
+        ----------
+        X : array-like, shape (n, 4)
+            Quaternions, scalar-last (normalised here), at least one.
+        y : None
+            Ignored; present for the scikit-learn API.
+        sample_weight : array-like, shape (n,), optional
+            Non-negative weights, not all zero.
+
+        Returns
+        -------
+        HingeDensity
+            This estimator, fitted.
+        """
+        q = _check_quat(X, min_samples=1, estimator=self)
         w = check_weights(sample_weight, q.shape[0])
         r = Rotation.from_quat(q).as_rotvec()
         m = (r * w[:, None]).T @ r / np.sum(w)
@@ -87,30 +105,96 @@ class HingeDensity:
         flex, off = _flexion_off_axis(q, self.axis_)
         self.off_axis_rms_ = float(np.sqrt(np.sum(w * off * off) / np.sum(w)))
         self.off_axis_max_ = float(np.max(off[w > 0]))
-        self.flexion_kde_ = CircularKDE(bandwidth=self.bandwidth, cv=self.cv).fit(flex, w)
+        self.flexion_kde_ = CircularKDE(bandwidth=self.bandwidth, cv=self.cv).fit(flex, sample_weight=w)
         self.bandwidth_ = self.flexion_kde_.bandwidth_
+        self.n_features_in_ = 4
         return self
 
     def _check_fitted(self) -> None:
-        if not hasattr(self, "axis_"):
-            raise RuntimeError("This HingeDensity is not fitted yet; call `fit` first")
+        check_is_fitted(self, "axis_")
 
     def flexion(self, X) -> np.ndarray:
-        """Flexion angles about ``axis_`` in ``[-pi, pi)``, shape (n,)."""
+        """Flexion angles about ``axis_``.
+
+        Parameters
+        ----------
+        X : array-like, shape (n, 4)
+            Quaternions, scalar-last.
+
+        Returns
+        -------
+        ndarray, shape (n,)
+            Flexion, radians, in ``[-pi, pi)``.
+        """
         self._check_fitted()
-        return _flexion_off_axis(_check_quat(X), self.axis_)[0]
+        return _flexion_off_axis(_check_quat(X, estimator=self), self.axis_)[0]
 
     def off_axis(self, X) -> np.ndarray:
-        """Off-axis angles (residual rotation after the flexion), radians, shape (n,)."""
+        """Off-axis angles: the residual rotation after the flexion.
+
+        Parameters
+        ----------
+        X : array-like, shape (n, 4)
+            Quaternions, scalar-last.
+
+        Returns
+        -------
+        ndarray, shape (n,)
+            Radians, in ``[0, pi]``.
+        """
         self._check_fitted()
-        return _flexion_off_axis(_check_quat(X), self.axis_)[1]
+        return _flexion_off_axis(_check_quat(X, estimator=self), self.axis_)[1]
 
     def score_samples(self, X) -> np.ndarray:
-        """Log density of the flexion (per radian) of rotations `X` (n, 4) -> (n,)."""
-        return self.flexion_kde_.score_samples(self.flexion(X))
+        """Log density of the flexion of rotations.
+
+        Parameters
+        ----------
+        X : array-like, shape (n, 4)
+            Quaternions, scalar-last.
+
+        Returns
+        -------
+        ndarray, shape (n,)
+            Log density of the flexion angle, per radian.
+        """
+        self._check_fitted()
+        check_n_features(self, X)
+        flexion = self.flexion(X)
+        return self.flexion_kde_.score_samples(flexion)
+
+    def score(self, X, y=None) -> float:
+        """Mean log-likelihood of rotations (see `SphereKDE.score`).
+
+        Parameters
+        ----------
+        X : array-like, shape (n, 4)
+            Quaternions, scalar-last.
+        y : None
+            Ignored; present for the scikit-learn API.
+
+        Returns
+        -------
+        float
+            ``mean(score_samples(X))``.
+        """
+        return float(np.mean(self.score_samples(X)))
 
     def sample(self, n_samples: int = 1, random_state=None) -> np.ndarray:
-        """Pure hinge rotations with flexion from the density, quaternions (n_samples, 4)."""
+        """Pure hinge rotations with flexion from the density.
+
+        Parameters
+        ----------
+        n_samples : int
+            How many.
+        random_state : int, numpy.random.Generator or None
+            Seed of `numpy.random.default_rng`.
+
+        Returns
+        -------
+        ndarray, shape (n_samples, 4)
+            Quaternions, scalar-last.
+        """
         self._check_fitted()
         t = self.flexion_kde_.sample(n_samples, random_state)
         return np.column_stack([np.sin(0.5 * t)[:, None] * self.axis_, np.cos(0.5 * t)])

@@ -12,8 +12,11 @@ from __future__ import annotations
 
 import numpy as np
 from scipy.special import i0e, ive
+from sklearn.base import BaseEstimator, DensityMixin
+from sklearn.utils.validation import check_is_fitted
 
 __all__ = [
+    "check_n_features",
     "check_weights",
     "fold_labels",
     "heldout_loglik",
@@ -54,6 +57,30 @@ def check_weights(sample_weight, n: int) -> np.ndarray:
     if not np.all(np.isfinite(w)) or np.any(w < 0) or not np.any(w > 0):
         raise ValueError("Expected `sample_weight` finite, non-negative and not all zero")
     return w
+
+
+def check_n_features(estimator, X) -> None:
+    """Raise scikit-learn's message when a 2-D `X` has other columns than the fit had.
+
+    Parameters
+    ----------
+    estimator : object
+        A fitted estimator with ``n_features_in_``.
+    X : array-like
+        The input about to be scored.
+
+    Raises
+    ------
+    ValueError
+        ``X`` is 2-D with a number of columns other than ``n_features_in_``.
+    """
+    shape = np.shape(X)
+    n = estimator.n_features_in_
+    if len(shape) == 2 and shape[1] != n:
+        name = type(estimator).__name__
+        raise ValueError(
+            f"X has {shape[1]} features, but {name} is expecting {n} features as input"
+        )
 
 
 def n_effective(w: np.ndarray) -> float:
@@ -109,15 +136,17 @@ def fold_labels(n: int, cv) -> np.ndarray:
     """Fold of each sample, shape (n,): ``"loo"`` (own fold) or ``k`` contiguous blocks.
 
     Contiguous blocks keep neighbouring frames of a take (near-duplicates at mocap rates)
-    on the same side of the split, so held-out likelihood is not fooled by them.
+    on the same side of the split, so held-out likelihood is not fooled by them. With
+    fewer samples than folds (``n < k``) each sample is its own fold (leave-one-out).
     """
     if isinstance(cv, str):
         if cv != "loo":
             raise ValueError(f"Expected `cv` to be 'loo' or an int >= 2, got {cv!r}")
         return np.arange(n)
     k = int(cv)
-    if k < 2 or k > n:
-        raise ValueError(f"Expected `cv` to be 'loo' or an int in [2, {n}], got {cv!r}")
+    if k < 2:
+        raise ValueError(f"Expected `cv` to be 'loo' or an int >= 2, got {cv!r}")
+    k = min(k, n)
     return (np.arange(n) * k) // n
 
 
@@ -190,11 +219,20 @@ def logsumexp_dot(a: np.ndarray, b: np.ndarray, log_w: np.ndarray, shift: float)
 CV_FACTORS = np.logspace(-1.0, 2.0, 13)
 
 
-class ConcentrationKDE:
+class ConcentrationKDE(DensityMixin, BaseEstimator):
     """What `SphereKDE` and `CircularKDE` share: parameters, bandwidth choice, fitted state.
 
     Subclasses call `_fit_samples` with their checked data, a rule of thumb and a
-    cross-validation selector.
+    cross-validation selector, and define `score_samples`.
+
+    Parameters
+    ----------
+    bandwidth : {"cv", "rot"} or float, default="cv"
+        Kernel concentration (see the subclasses).
+    cv : int or "loo", default=5
+        Folds of the bandwidth selection.
+    cv_max_samples : int, default=2000
+        Selection runs on at most this many evenly strided samples.
     """
 
     def __init__(self, bandwidth="cv", cv=5, cv_max_samples: int = 2000):
@@ -236,6 +274,30 @@ class ConcentrationKDE:
         self.n_features_in_ = n_features
         return self
 
+    def score_samples(self, X) -> np.ndarray:
+        """Log density at `X`, shape (m,) (defined by the subclasses)."""
+        raise NotImplementedError
+
+    def score(self, X, y=None) -> float:
+        """Mean log-likelihood of `X` under the density (higher is better).
+
+        The mean, like `sklearn.mixture.GaussianMixture.score` (not the total of
+        `sklearn.neighbors.KernelDensity.score`), so scores of sets of different sizes
+        compare, e.g. across the folds of `sklearn.model_selection.GridSearchCV`.
+
+        Parameters
+        ----------
+        X : array-like
+            Samples, in the shape `score_samples` takes.
+        y : None
+            Ignored; present for the scikit-learn API.
+
+        Returns
+        -------
+        float
+            ``mean(score_samples(X))``.
+        """
+        return float(np.mean(self.score_samples(X)))
+
     def _check_fitted(self) -> None:
-        if not hasattr(self, "X_"):
-            raise RuntimeError(f"This {type(self).__name__} is not fitted yet; call `fit` first")
+        check_is_fitted(self, "X_")

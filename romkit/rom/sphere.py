@@ -8,8 +8,10 @@ from __future__ import annotations
 
 import numpy as np
 from scipy.stats import vonmises_fisher
+from sklearn.utils.validation import check_array
 
 from romkit.rom.kernels import (
+    check_n_features,
     ConcentrationKDE,
     check_weights,
     fold_labels,
@@ -24,9 +26,27 @@ from romkit.rom.kernels import (
 __all__ = ["SphereKDE", "check_unit_vectors", "rotate_z_to", "select_kappa_sphere"]
 
 
-def check_unit_vectors(x, name: str = "X") -> np.ndarray:
-    """Validate (n, 3) directions and normalise them."""
-    x = np.asarray(x, dtype=float)
+def check_unit_vectors(x, name: str = "X", min_samples: int = 0, estimator=None) -> np.ndarray:
+    """Validate directions and normalise them.
+
+    Parameters
+    ----------
+    x : array-like, shape (n, 3)
+        Directions, finite and non-zero.
+    name : str
+        The argument's name in error messages.
+    min_samples : int
+        Fewest rows accepted (1 when fitting).
+    estimator : object, optional
+        Named in `sklearn.utils.check_array`'s messages.
+
+    Returns
+    -------
+    ndarray, shape (n, 3)
+        Unit vectors.
+    """
+    x = check_array(x, dtype=float, ensure_2d=False, allow_nd=True,
+                    ensure_min_samples=min_samples, estimator=estimator, input_name=name)  # fmt: skip
     if x.ndim != 2 or x.shape[1] != 3:
         raise ValueError(f"Expected `{name}` to have shape (n, 3), got {x.shape}")
     n = np.linalg.norm(x, axis=1, keepdims=True)
@@ -90,9 +110,24 @@ class SphereKDE(ConcentrationKDE):
         Kish effective sample size of the weights.
     """
 
-    def fit(self, X, sample_weight=None) -> SphereKDE:
-        """Fit to directions `X`, shape (n, 3) (normalised here); returns self."""
-        x = check_unit_vectors(X)
+    def fit(self, X, y=None, sample_weight=None) -> SphereKDE:
+        """Fit to directions.
+
+        Parameters
+        ----------
+        X : array-like, shape (n, 3)
+            Directions (normalised here), at least one.
+        y : None
+            Ignored; present for the scikit-learn API.
+        sample_weight : array-like, shape (n,), optional
+            Non-negative weights, not all zero.
+
+        Returns
+        -------
+        SphereKDE
+            This estimator, fitted.
+        """
+        x = check_unit_vectors(X, min_samples=1, estimator=self)
         w = check_weights(sample_weight, x.shape[0])
 
         def rule_of_thumb(d, w, n):
@@ -101,16 +136,41 @@ class SphereKDE(ConcentrationKDE):
         return self._fit_samples(x, w, rule_of_thumb, select_kappa_sphere, 3)
 
     def score_samples(self, X) -> np.ndarray:
-        """Log density (w.r.t. the area on S^2) at directions `X`, shape (m, 3) -> (m,)."""
+        """Log density (w.r.t. the area on S^2) at directions.
+
+        Parameters
+        ----------
+        X : array-like, shape (m, 3)
+            Directions (normalised here).
+
+        Returns
+        -------
+        ndarray, shape (m,)
+            Log density, per steradian.
+        """
         self._check_fitted()
-        x = check_unit_vectors(X)
+        check_n_features(self, X)
+        x = check_unit_vectors(X, estimator=self)
         k = self.bandwidth_
         with np.errstate(divide="ignore"):
             log_w = np.log(self.weights_)
         return logsumexp_dot(k * x, self.X_, log_w, k) + log_vmf_norm(k)
 
     def sample(self, n_samples: int = 1, random_state=None) -> np.ndarray:
-        """Draw `n_samples` directions, shape (n_samples, 3)."""
+        """Draw directions from the density.
+
+        Parameters
+        ----------
+        n_samples : int
+            How many.
+        random_state : int, numpy.random.Generator or None
+            Seed of `numpy.random.default_rng`.
+
+        Returns
+        -------
+        ndarray, shape (n_samples, 3)
+            Unit vectors.
+        """
         self._check_fitted()
         rng = np.random.default_rng(random_state)
         idx = rng.choice(self.X_.shape[0], size=n_samples, p=self.weights_)

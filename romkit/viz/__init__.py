@@ -73,7 +73,17 @@ def __getattr__(name: str):
         module = _WHERE[name]
     except KeyError:
         raise AttributeError(f"module 'romkit.viz' has no attribute {name!r}") from None
-    value = getattr(importlib.import_module(f"romkit.viz.{module}"), name)
+    try:
+        imported = importlib.import_module(f"romkit.viz.{module}")
+    except ModuleNotFoundError as exc:
+        if (exc.name or "").split(".")[0] not in ("pyvista", "vtk", "matplotlib"):
+            raise
+        raise ModuleNotFoundError(
+            f"romkit.viz.{name} needs {exc.name}, part of the optional viz extra: "
+            "pip install 'romkit[viz]'",
+            name=exc.name,
+        ) from exc
+    value = getattr(imported, name)
     globals()[name] = value
     return value
 
