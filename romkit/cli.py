@@ -322,6 +322,8 @@ def _cmd_fit(args: argparse.Namespace) -> int:
                 joints=tuple(args.joints), progress=progress,
             )  # fmt: skip
         bar.close()
+        if result.model is None:
+            raise ValueError("no take could be fitted")
         result.model.save(args.output)
     except (OSError, MocapParseError, ValueError) as exc:
         bar.close()
@@ -443,7 +445,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except ModuleNotFoundError as exc:  # pictures without the optional viz extra
         if (exc.name or "").split(".")[0] not in ("pyvista", "vtk", "matplotlib"):
             raise
-        print(f"romkit: error: pictures need {exc.name}: pip install 'romkit[viz]'", file=sys.stderr)
+        print(
+            f"romkit: error: pictures need {exc.name}: pip install 'romkit[viz]'", file=sys.stderr
+        )
         return 1
     except BrokenPipeError:  # output piped into a program that stopped reading (head)
         import os

@@ -40,14 +40,22 @@ _NOT_3_COLUMNS = [
 SKIPPED_CHECKS: dict[str, dict[str, str]] = {
     "SphereKDE": {
         c: "fits X of k != 3 columns; SphereKDE takes directions, shape (n, 3)"
-        for c in [*_GENERIC, "check_n_features_in_after_fitting", "check_fit2d_1feature",
-                  "check_positive_only_tag_during_fit"]
+        for c in [
+            *_GENERIC,
+            "check_n_features_in_after_fitting",
+            "check_fit2d_1feature",
+            "check_positive_only_tag_during_fit",
+        ]
     },
     "CircularKDE": {
         **{
             c: "fits X of k > 1 columns; CircularKDE takes angles, shape (n,) or (n, 1)"
-            for c in [*_GENERIC, *_NOT_3_COLUMNS, "check_n_features_in_after_fitting",
-                      "check_positive_only_tag_during_fit"]
+            for c in [
+                *_GENERIC,
+                *_NOT_3_COLUMNS,
+                "check_n_features_in_after_fitting",
+                "check_positive_only_tag_during_fit",
+            ]
         },
         "check_fit1d": "CircularKDE takes angles as a flat array (n,) by design",
     },

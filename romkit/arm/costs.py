@@ -313,4 +313,4 @@ class NaturalnessCost:
     def total(self, v: np.ndarray) -> np.ndarray:
         """Weighted sum of the terms, shape (...)."""
         t = self.terms(v)
-        return sum(float(self.weights[k]) * t[k] for k in self.term_names)
+        return np.asarray(sum(float(self.weights[k]) * t[k] for k in self.term_names))

@@ -31,6 +31,7 @@ from dataclasses import dataclass
 from enum import IntEnum
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from romkit.arm.angles import (
     shoulder_angles_from_matrix_entries,
@@ -248,7 +249,7 @@ def swivel_angle_from_positions(
     return np.arctan2(ex * wx + ey * wy + ez * wz, ex * ux + ey * uy + ez * uz)
 
 
-def solve_ik(arm: ArmModel, pose: WristPose, phi: np.ndarray) -> IKResult:
+def solve_ik(arm: ArmModel, pose: WristPose, phi: ArrayLike) -> IKResult:
     """Joint angles reaching wrist poses with given swivel angles, in closed form.
 
     Parameters

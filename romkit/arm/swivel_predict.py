@@ -24,6 +24,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from romkit.arm.costs import NaturalnessCost
 from romkit.arm.ik import WristPose, solve_ik, swivel_angle_from_positions
@@ -58,7 +59,7 @@ def physical_limits() -> JointLimits:
     names = tuple(DEFAULT_PHYSICAL_BOUNDS)
     lo = [DEFAULT_PHYSICAL_BOUNDS[n][0] for n in names]
     hi = [DEFAULT_PHYSICAL_BOUNDS[n][1] for n in names]
-    return JointLimits(lo, hi, names, "physical domain of the arm angles")
+    return JointLimits(np.array(lo), np.array(hi), names, "physical domain of the arm angles")
 
 
 @dataclass(frozen=True)
@@ -114,7 +115,7 @@ def recorded_swivel(
     frames: np.ndarray | None = None,
     *,
     reference_frame: int | None = None,
-    world_up: np.ndarray = (0.0, 1.0, 0.0),
+    world_up: ArrayLike = (0.0, 1.0, 0.0),
 ) -> RecordedSwivel:
     """Wrist poses, elbows and swivel angles of one arm of a take.
 

@@ -92,7 +92,7 @@ def _unit(v: np.ndarray) -> np.ndarray:
 def _swing(a: np.ndarray, b: np.ndarray, fallback_axis: np.ndarray) -> np.ndarray:
     """Smallest rotation taking unit vector `a` onto unit vector `b`."""
     axis = np.cross(a, b)
-    s, c = np.linalg.norm(axis), float(np.dot(a, b))
+    s, c = float(np.linalg.norm(axis)), float(np.dot(a, b))
     if s < 1e-12:
         if c > 0:
             return np.eye(3)
@@ -230,12 +230,13 @@ def arm_rig_from_motion(
     xz = u[:, [0, 2]]
     _, vec = np.linalg.eigh(xz.T @ xz)
     e = vec[:, 0]
-    best = None
+    best: tuple[float, ArmRig] | None = None
     for alpha in (np.arctan2(-e[1], e[0]), np.arctan2(e[1], -e[0])):
         cand = arm_rig_from_skeleton(motion.skeleton, side, chain=chain, twist=alpha)
         v3 = arm_angles_from_motion(motion, side, rig=cand, pose=pose)[:, 3]
         if best is None or np.median(v3) > best[0]:
-            best = (np.median(v3), cand)
+            best = (float(np.median(v3)), cand)
+    assert best is not None  # two candidates tried
     return best[1]
 
 
@@ -269,6 +270,8 @@ def arm_trajectory_from_motion(
     pose = forward_kinematics(motion) if pose is None else pose
     c = rig.chain
     R = pose.rotations
+    if R is None:
+        raise ValueError("Expected `pose` with rotations (forward_kinematics(rotations=True))")
     thorax = R[:, c.thorax] @ rig.thorax_local
     joints = (c.shoulder, c.elbow, c.wrist)
     segments = np.stack([R[:, j] @ rig.segment_local[k] for k, j in enumerate(joints)], axis=1)

@@ -146,6 +146,7 @@ class _AMCScan:
         if bad is not None:
             k, msg = bad
             raise ASFParseError(f"bone {self.names[j]!r}: {msg}", self.path, self.rows[j][k // nd])
+        assert a is not None  # a non-numeric token set `bad` above
         return a.reshape(-1, nd)
 
 

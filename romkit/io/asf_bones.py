@@ -154,6 +154,9 @@ def _finish_bone(d: BoneDraft, ang: float, path: str) -> ASFBone:
                 path,
                 d.end_line,
             )
+    # every required key was checked present above
+    assert d.name is not None and d.direction is not None and d.length is not None
+    assert d.axis is not None and d.axis_order is not None
     return ASFBone(
         d.name,
         d.id,

@@ -187,7 +187,7 @@ def build_skeleton(
     pre, post = _constant_factors(cq, parents, frames)
     offsets, es_par, es_off = _offsets(asf, cq, parents, scale, frames)
     channels = _channels(asf._joint_dofs(), pre, post, frames)
-    sk = Skeleton(asf._joint_names(), parents, offsets, channels, es_par, es_off)
+    sk = Skeleton(tuple(asf._joint_names()), parents, offsets, tuple(channels), es_par, es_off)
     return sk, pre, post
 
 

@@ -193,7 +193,10 @@ def _parse_hierarchy(lines: list[str], path: str) -> tuple[list[_Node], int]:
 
 def _skeleton_from_nodes(nodes: list[_Node], path: str) -> Skeleton:
     joint_index: dict[int, int] = {}
-    names, parents, offsets, channels = [], [], [], []
+    names: list[str] = []
+    parents: list[int] = []
+    offsets: list[np.ndarray] = []
+    channels: list[tuple[str, ...]] = []
     es_par, es_off = [], []
     seen: dict[str, int] = {}
     for k, nd in enumerate(nodes):
@@ -212,13 +215,13 @@ def _skeleton_from_nodes(nodes: list[_Node], path: str) -> Skeleton:
         joint_index[k] = len(names)
         names.append(nd.name)
         parents.append(-1 if nd.parent < 0 else joint_index[nd.parent])
-        offsets.append(nd.offset)
+        offsets.append(np.asarray(nd.offset, dtype=float))  # checked present when parsed
         channels.append(nd.channels)
     return Skeleton(
-        names,
-        parents,
+        tuple(names),
+        np.array(parents, dtype=np.intp),
         np.array(offsets, dtype=float).reshape(-1, 3),
-        channels,
+        tuple(channels),
         np.array(es_par, dtype=np.intp),
         np.array(es_off, dtype=float).reshape(-1, 3),
     )
@@ -360,7 +363,9 @@ def motion_from_channels(
     trans_joints, trans = [], []
     col = 0
     for j, chans in enumerate(skeleton.channels):
-        rot_cols, order, pos = [], "", {}
+        rot_cols: list[int] = []
+        order = ""
+        pos: dict[int, int] = {}
         for c in chans:
             if c.endswith("rotation"):
                 rot_cols.append(col)
@@ -374,8 +379,8 @@ def motion_from_channels(
             cols.append(rot_cols)
         if pos:
             t = np.broadcast_to(skeleton.offsets[j], (nf, 3)).copy()
-            for axis, c in pos.items():
-                t[:, axis] = values[:, c] * scale
+            for axis, pcol in pos.items():
+                t[:, axis] = values[:, pcol] * scale
             trans_joints.append(j)
             trans.append(t)
     groups = [
@@ -454,8 +459,8 @@ def read_bvh(
     try:
         head = raw[:head_end].decode("utf-8")
     except UnicodeDecodeError as exc:
-        line = raw[: exc.start].count(b"\n") + 1
-        raise BVHParseError("expected UTF-8 text, got undecodable bytes", spath, line) from None
+        bad_line = raw[: exc.start].count(b"\n") + 1
+        raise BVHParseError("expected UTF-8 text, got undecodable bytes", spath, bad_line) from None
     lines = head.replace("\r\n", "\n").replace("\r", "\n").split("\n")
     nodes, motion_idx = _parse_hierarchy(lines, spath)
     skel_file = _skeleton_from_nodes(nodes, spath)

@@ -112,14 +112,14 @@ def write_bvh(
             continue
         order = "".join(c[0] for c in chans if c.endswith("rotation"))
         try:
-            ang = euler_from_quat(motion.joint_quaternions(j), order) if nf else None
+            ang = euler_from_quat(motion.joint_quaternions(j), order) if nf else np.zeros((0, 3))
         except ValueError as exc:
             raise ValueError(f"joint {sk.names[j]!r}: {exc}") from None
         trans = motion.translation(j) * inv
         k = 0
         for c in chans:
             if c.endswith("rotation"):
-                columns.append(ang[:, k] if nf else np.zeros(0))
+                columns.append(ang[:, k])
                 formats.append(f"%.{precision}f")
                 k += 1
             else:
@@ -133,7 +133,7 @@ def write_bvh(
         return " ".join(f"{x:.{pos_dec}f}" for x in np.where(v == 0, 0.0, v))
 
     lines: list[str] = ["HIERARCHY"]
-    children = [[] for _ in range(sk.n_joints)]
+    children: list[list[int]] = [[] for _ in range(sk.n_joints)]
     for j, p in enumerate(sk.parents):
         if p >= 0:
             children[p].append(j)

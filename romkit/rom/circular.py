@@ -11,8 +11,8 @@ import numpy as np
 from sklearn.utils.validation import check_array
 
 from romkit.rom.kernels import (
-    check_n_features,
     ConcentrationKDE,
+    check_n_features,
     check_weights,
     fold_labels,
     heldout_loglik,
@@ -45,8 +45,15 @@ def check_angles(t, name: str = "X", min_samples: int = 0, estimator=None) -> np
     ndarray, shape (n,)
         The angles.
     """
-    t = check_array(t, dtype=float, ensure_2d=False, allow_nd=True,
-                    ensure_min_samples=min_samples, estimator=estimator, input_name=name)  # fmt: skip
+    t = check_array(
+        t,
+        dtype=float,
+        ensure_2d=False,
+        allow_nd=True,
+        ensure_min_samples=min_samples,
+        estimator=estimator,
+        input_name=name,
+    )
     if t.ndim == 2 and t.shape[1] == 1:
         t = t[:, 0]
     if t.ndim != 1:

@@ -86,7 +86,8 @@ def samples_from_motion(
         used_motion = motion[keep]
     else:
         used_motion = motion
-    angles, joints = [], {k: [] for k in ARM_JOINTS}
+    angles: list[np.ndarray] = []
+    joints: dict[str, list[np.ndarray]] = {k: [] for k in ARM_JOINTS}
     roles: dict[str, dict[str, str | None]] = {}
     used = {}
     for side in sides:

@@ -58,6 +58,8 @@ def fit_default_model(root: str | Path | None = None) -> FitResult:
     sides = [tuple(read_truth(p)[1]["sides"]) for p in paths]
     # Longer chains than `romkit fit`'s default, so every angle's chain converges.
     result = fit_takes(paths, sides_per_take=sides, random_state=0, limit_params={"n_steps": 4000})
+    if result.model is None:
+        raise ValueError(f"no default take could be fitted from {paths}")
     # Provenance with repository-relative paths, so the file does not depend on where
     # the repository is.
     for take, rel in zip(result.model.provenance["takes"], DEFAULT_TAKES, strict=True):
@@ -92,7 +94,9 @@ def main(out: str | Path | None = None) -> Path:
                 "python -m romkit.rom.default rom.npz"
             )
         out = Path(__file__).resolve().parents[1] / "data" / DEFAULT_MODEL
-    fit_default_model().model.save(out)
+    model = fit_default_model().model
+    assert model is not None  # fit_default_model raises otherwise
+    model.save(out)
     return Path(out)
 
 

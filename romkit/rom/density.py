@@ -27,8 +27,8 @@ from romkit.rom.grid import (
     smooth_table,
 )
 from romkit.rom.kernels import (
-    check_n_features,
     CV_FACTORS,
+    check_n_features,
     check_weights,
     fold_labels,
     heldout_loglik,
@@ -212,6 +212,8 @@ class SwingTwistDensity(DensityMixin, BaseEstimator):
             check_n_features(self, X)
         st = self.accumulate(X, sample_weight)
         if hasattr(self, "stats_"):
+            if self.stats_ is None:
+                raise ValueError("partial_fit needs the statistics; this density has none")
             st = self.stats_ + st
         return self.fit_stats(st)
 
@@ -268,7 +270,7 @@ class SwingTwistDensity(DensityMixin, BaseEstimator):
         self.bandwidth_, self.twist_bandwidth_ = float(kappa), float(nu)
         self.frame_ = stats.frame
         self.grid_ = stats.grid
-        self.stats_ = stats
+        self.stats_: SwingTwistStats | None = stats
         self.n_frames_ = stats.n_frames
         self.n_singular_ = int(stats.extra.get("n_singular", 0))
         self.table_ = smooth_table(stats.counts, stats.grid, kappa, nu)

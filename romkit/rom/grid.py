@@ -182,8 +182,10 @@ class SwingTwistStats:
                 (self.keep_w, other.keep_w))],
             m,
         )  # fmt: skip
-        out = SwingTwistStats(self.grid, self.frame, self.counts + other.counts,
-                              self.n_frames + other.n_frames, *arrays, keys, order, m)  # fmt: skip
+        d, tau, w = arrays
+        n = self.n_frames + other.n_frames
+        out = SwingTwistStats(self.grid, self.frame, self.counts + other.counts, n,
+                              d, tau, w, keys, order, m)  # fmt: skip
         out.extra["n_singular"] = self.extra.get("n_singular", 0) + other.extra.get("n_singular", 0)
         sa, sb = self.extra.get("samples"), other.extra.get("samples")
         if sa is not None and sb is not None:

@@ -22,8 +22,14 @@ __all__ = ["HingeDensity"]
 
 
 def _check_quat(q, min_samples: int = 0, estimator=None) -> np.ndarray:
-    q = check_array(q, dtype=float, ensure_2d=False, allow_nd=True,
-                    ensure_min_samples=min_samples, estimator=estimator)  # fmt: skip
+    q = check_array(
+        q,
+        dtype=float,
+        ensure_2d=False,
+        allow_nd=True,
+        ensure_min_samples=min_samples,
+        estimator=estimator,
+    )
     if q.ndim != 2 or q.shape[1] != 4:
         raise ValueError(f"Expected `X` to have shape (n, 4), got {q.shape}")
     n = np.linalg.norm(q, axis=1, keepdims=True)
@@ -105,7 +111,9 @@ class HingeDensity(DensityMixin, BaseEstimator):
         flex, off = _flexion_off_axis(q, self.axis_)
         self.off_axis_rms_ = float(np.sqrt(np.sum(w * off * off) / np.sum(w)))
         self.off_axis_max_ = float(np.max(off[w > 0]))
-        self.flexion_kde_ = CircularKDE(bandwidth=self.bandwidth, cv=self.cv).fit(flex, sample_weight=w)
+        self.flexion_kde_ = CircularKDE(bandwidth=self.bandwidth, cv=self.cv).fit(
+            flex, sample_weight=w
+        )
         self.bandwidth_ = self.flexion_kde_.bandwidth_
         self.n_features_in_ = 4
         return self

@@ -194,9 +194,9 @@ def log_gauss_mass(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 def endpoint_log_pdf(
     x: np.ndarray,
-    lower: np.ndarray,
-    upper: np.ndarray,
-    sigma: np.ndarray,
+    lower: np.ndarray | float,
+    upper: np.ndarray | float,
+    sigma: np.ndarray | float,
     outlier_fraction: float = 0.0,
     physical_bounds: tuple[float, float] = _FALLBACK_BOUNDS,
     dwell_lower: np.ndarray | float = 0.0,
@@ -641,15 +641,15 @@ class EndpointEstimator:
         a, b = post.bounds
         ls0, ls1 = post.log_sigma_bounds
         span = max(x[-1] - x[0], 1e-3)
-        cands = []
+        starts: list[tuple[float, float, float]] = []
         for k in sorted({0, 1, 3, int(0.003 * n), int(0.01 * n), int(0.03 * n)}):
             k = min(k, (n - 1) // 2)
             lo, hi = x[k], x[n - 1 - k]
             if hi - lo < 1e-9:
                 lo, hi = lo - 1e-3, hi + 1e-3
             for frac in (1e-3, 1e-2, 3e-2, 1e-1):
-                cands.append((lo, hi, np.log(frac * max(hi - lo, 1e-3))))
-        cands = np.array(cands)
+                starts.append((lo, hi, np.log(frac * max(hi - lo, 1e-3))))
+        cands = np.array(starts)
         cands[:, 0] = np.clip(cands[:, 0], a, b)
         cands[:, 1] = np.clip(cands[:, 1], a, b)
         cands[:, 2] = np.clip(cands[:, 2], ls0, ls1)
@@ -1101,19 +1101,19 @@ def estimate_limits(
         )
     return LearntLimits(
         names=names,
-        lower=[e.lower_ for e in rows],
-        upper=[e.upper_ for e in rows],
-        sigma=[e.sigma_ for e in rows],
-        lower_interval=[e.lower_interval_ for e in rows],
-        upper_interval=[e.upper_interval_ for e in rows],
-        sigma_interval=[e.sigma_interval_ for e in rows],
-        n_samples=[e.n_samples_ for e in rows],
-        autocorr_time=[e.autocorr_time_ for e in rows],
-        converged=[e.converged_ for e in rows],
-        raw_min=[e.raw_min_ for e in rows],
-        raw_max=[e.raw_max_ for e in rows],
-        outlier_share=[e.outlier_share_ for e in rows],
+        lower=np.array([e.lower_ for e in rows]),
+        upper=np.array([e.upper_ for e in rows]),
+        sigma=np.array([e.sigma_ for e in rows]),
+        lower_interval=np.array([e.lower_interval_ for e in rows]),
+        upper_interval=np.array([e.upper_interval_ for e in rows]),
+        sigma_interval=np.array([e.sigma_interval_ for e in rows]),
+        n_samples=np.array([e.n_samples_ for e in rows]),
+        autocorr_time=np.array([e.autocorr_time_ for e in rows]),
+        converged=np.array([e.converged_ for e in rows]),
+        raw_min=np.array([e.raw_min_ for e in rows]),
+        raw_max=np.array([e.raw_max_ for e in rows]),
+        outlier_share=np.array([e.outlier_share_ for e in rows]),
         source=source,
-        dwell_lower=[e.dwell_lower_ for e in rows],
-        dwell_upper=[e.dwell_upper_ for e in rows],
+        dwell_lower=np.array([e.dwell_lower_ for e in rows]),
+        dwell_upper=np.array([e.dwell_upper_ for e in rows]),
     )

@@ -75,6 +75,7 @@ class RomModel:
         self.densities_ = dict(densities)
         self.limits = limits
         self.provenance = dict(provenance or {})
+        self.header_: dict[str, Any] = {}  # the file's header, set by `load`
 
     # ------------------------------------------------------------------ fitting
     @classmethod

@@ -42,7 +42,9 @@ def write_model_file(
         Numeric arrays (no object dtype).
     """
     head = {"format": FORMAT, "version": VERSION, **header}
-    payload = {"__header__": np.frombuffer(json.dumps(head).encode("utf-8"), dtype=np.uint8)}
+    payload: dict[str, Any] = {
+        "__header__": np.frombuffer(json.dumps(head).encode("utf-8"), dtype=np.uint8)
+    }
     for k, a in arrays.items():
         arr = np.asarray(a)
         if arr.dtype == object:

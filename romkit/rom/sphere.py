@@ -11,8 +11,8 @@ from scipy.stats import vonmises_fisher
 from sklearn.utils.validation import check_array
 
 from romkit.rom.kernels import (
-    check_n_features,
     ConcentrationKDE,
+    check_n_features,
     check_weights,
     fold_labels,
     heldout_loglik,
@@ -45,8 +45,15 @@ def check_unit_vectors(x, name: str = "X", min_samples: int = 0, estimator=None)
     ndarray, shape (n, 3)
         Unit vectors.
     """
-    x = check_array(x, dtype=float, ensure_2d=False, allow_nd=True,
-                    ensure_min_samples=min_samples, estimator=estimator, input_name=name)  # fmt: skip
+    x = check_array(
+        x,
+        dtype=float,
+        ensure_2d=False,
+        allow_nd=True,
+        ensure_min_samples=min_samples,
+        estimator=estimator,
+        input_name=name,
+    )
     if x.ndim != 2 or x.shape[1] != 3:
         raise ValueError(f"Expected `{name}` to have shape (n, 3), got {x.shape}")
     n = np.linalg.norm(x, axis=1, keepdims=True)

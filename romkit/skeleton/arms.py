@@ -91,11 +91,11 @@ class _Geometry:
         self.joints = joints
         self.es = es
         n = skeleton.n_joints
-        self.children = [[] for _ in range(n)]
+        self.children: list[list[int]] = [[] for _ in range(n)]
         for j, p in enumerate(skeleton.parents):
             if p >= 0:
                 self.children[p].append(j)
-        self.es_of = [[] for _ in range(n)]
+        self.es_of: list[list[int]] = [[] for _ in range(n)]
         for k, p in enumerate(skeleton.end_site_parents):
             self.es_of[p].append(k)
         pts = np.concatenate([joints, es])
@@ -105,7 +105,7 @@ class _Geometry:
 
     def farthest_path(self, start: int) -> tuple[list[int], int | None]:
         """Joint path from `start` to its farthest descendant point, and the End Site ending it."""
-        best = (-1.0, [start], None)
+        best: tuple[float, list[int], int | None] = (-1.0, [start], None)
         stack = [(start, [start])]
         while stack:
             j, path = stack.pop()
@@ -143,11 +143,11 @@ class _Geometry:
             pts.append(self.es[end_site])
             ids.append(None)
         tol = 1e-6 * self.height
-        out = []
+        out: list[tuple[int, int | None, float]] = []
         for i in range(len(pts) - 1):
             length = float(np.linalg.norm(pts[i + 1] - pts[i]))
             if length > tol:
-                out.append((ids[i], ids[i + 1], length))
+                out.append((path[i], ids[i + 1], length))  # a bone starts at a joint
         return out
 
 
@@ -157,20 +157,22 @@ def _arm_from_branch(
     path, end_site = g.farthest_path(start)
     # Include the thorax -> branch-start bone so a clavicle starting at the thorax is seen.
     bones = g.bones([thorax, *path], end_site)
-    valid = []
+    valid: list[int] = []
+    wrists: dict[int, int] = {}  # the forearm's end joint of each valid pair
     for i in range(len(bones) - 1):
         (s, _, l_up), (_, w, l_fore) = bones[i], bones[i + 1]
         if s == thorax or w is None:
             continue
         if 0.5 <= l_up / l_fore <= 2.0 and l_up + l_fore > 0.2 * g.height:
             valid.append(i)
+            wrists[i] = w
     if not valid:
         return None, "no pair of upper-arm and forearm bones of similar length"
     # A wrist named like one wins; otherwise the most distal pair (a clavicle and
     # upper arm can also look alike, the forearm and hand rarely).
-    named = [i for i in valid if _WRIST.search(g.sk.names[bones[i + 1][1]].split(":")[-1])]
+    named = [i for i in valid if _WRIST.search(g.sk.names[wrists[i]].split(":")[-1])]
     best = (named or valid)[-1]
-    shoulder, elbow, wrist = bones[best][0], bones[best + 1][0], bones[best + 1][1]
+    shoulder, elbow, wrist = bones[best][0], bones[best + 1][0], wrists[best]
     clavicle = None
     if best >= 1 and bones[best - 1][0] != thorax:
         clavicle = bones[best - 1][0]

@@ -28,8 +28,9 @@ class Pose:
     ----------
     positions : ndarray, shape (n_frames, n_joints, 3)
         World position of each joint, metres.
-    rotations : ndarray, shape (n_frames, n_joints, 3, 3)
-        World rotation matrix of each joint's frame (columns are its axes).
+    rotations : ndarray, shape (n_frames, n_joints, 3, 3), or None
+        World rotation matrix of each joint's frame (columns are its axes); None when
+        not asked for.
     end_sites : ndarray, shape (n_frames, n_end_sites, 3)
         World position of each End Site (empty unless requested).
 
@@ -40,7 +41,7 @@ class Pose:
     """
 
     positions: np.ndarray
-    rotations: np.ndarray
+    rotations: np.ndarray | None
     end_sites: np.ndarray
 
 
@@ -99,6 +100,7 @@ def matrices_from_euler_cm(angles_deg: np.ndarray, order: str) -> list[list]:
     for k, axis in enumerate(order):
         e = _elementary(_AXES[axis], c[k], s[k], -s[k])
         out = e if out is None else _sym_matmul(out, e)
+    assert out is not None  # `order` has three axes
     return out
 
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from scipy.spatial.transform import Rotation
 
@@ -107,6 +109,7 @@ class Motion:
         warnings: tuple[str, ...] = (),
     ) -> None:
         sk = skeleton
+        q: np.ndarray | EulerChannels
         if isinstance(quaternions, EulerChannels):
             q = quaternions
             shape = q.shape
@@ -148,9 +151,10 @@ class Motion:
     @property
     def quaternions(self) -> np.ndarray:
         """Local rotations, shape (n_frames, n_joints, 4), scalar-last."""
-        if isinstance(self._quat, EulerChannels):
-            self._quat = self._quat.to_array()
-        return self._quat
+        q = self._quat
+        if isinstance(q, EulerChannels):
+            q = self._quat = q.to_array()
+        return q
 
     @property
     def n_frames(self) -> int:
@@ -223,7 +227,7 @@ class Motion:
 
     def replace(self, **changes) -> Motion:
         """A copy with some constructor arguments changed."""
-        args = dict(
+        args: dict[str, Any] = dict(
             skeleton=self.skeleton,
             frame_time=self.frame_time,
             quaternions=self._quat,

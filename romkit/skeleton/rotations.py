@@ -83,11 +83,12 @@ def quat_from_euler(angles: np.ndarray, order: str, degrees: bool = False) -> np
     half = np.moveaxis(a.reshape(-1, len(order)), -1, 0) * (np.pi / 360 if degrees else 0.5)
     s, c = np.sin(half), np.cos(half)
     zero = np.zeros_like(c[0])
-    out = None
+    out: tuple | None = None
     for k, axis in enumerate(order):
         e = [zero, zero, zero, c[k]]
         e[_AXIS[axis]] = s[k]
-        out = tuple(e) if out is None else _mul(out, e)
+        out = tuple(e) if out is None else _mul(out, tuple(e))
+    assert out is not None  # `order` has three axes
     q = np.empty((c.shape[1], 4))
     sign = np.where(out[3] < 0, -1.0, 1.0)
     for i in range(4):

@@ -66,7 +66,9 @@ def synthetic_skeleton() -> Skeleton:
     channels = [(_POS + _ROT) if p is None else _ROT for _, p, _ in _JOINTS]
     es_parents = [names.index(n) for n in _END_SITES]
     es_offsets = np.array(list(_END_SITES.values())) * 0.01
-    return Skeleton(names, parents, offsets, channels, es_parents, es_offsets)
+    return Skeleton(
+        tuple(names), np.array(parents), offsets, tuple(channels), np.array(es_parents), es_offsets
+    )
 
 
 def rest_motion(n_frames: int, frame_rate: float, skeleton: Skeleton | None = None) -> Motion:
@@ -91,4 +93,4 @@ def rest_motion(n_frames: int, frame_rate: float, skeleton: Skeleton | None = No
     q[..., 3] = 1.0
     root = int(sk.roots[0])
     t = np.broadcast_to(sk.offsets[root], (int(n_frames), 1, 3)).copy()
-    return Motion(sk, 1.0 / float(frame_rate), q, t, [root], unit="cm", scale=0.01)
+    return Motion(sk, 1.0 / float(frame_rate), q, t, np.array([root]), unit="cm", scale=0.01)

@@ -83,7 +83,7 @@ def new_plotter(plotter=None, window_size=DEFAULT_WINDOW, off_screen: bool | Non
     if off_screen is None:
         off_screen = not has_display()
     p = pv.Plotter(off_screen=off_screen, window_size=list(window_size))
-    p.set_background("white")
+    p.background_color = pv.Color("white")
     return p
 
 
