@@ -13,7 +13,13 @@ __all__ = ["build_parser", "main"]
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The argument parser of every romkit command."""
+    """The argument parser of every romkit command.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        The ``romkit`` parser with one subparser per command.
+    """
     parser = argparse.ArgumentParser(
         prog="romkit",
         description=(
@@ -434,7 +440,18 @@ def _cmd_examples(args: argparse.Namespace) -> int:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line; returns the exit status."""
+    """Run the command line.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        The arguments (default ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        The exit status.
+    """
     parser = build_parser()
     args = parser.parse_args(argv)
     try:

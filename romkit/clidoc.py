@@ -22,7 +22,13 @@ def _subparsers(parser: argparse.ArgumentParser):
 
 
 def cli_markdown() -> str:
-    """Every command's ``--help``, as a Markdown page."""
+    """Every command's ``--help``, as a Markdown page.
+
+    Returns
+    -------
+    str
+        The page (docs/cli.md).
+    """
     old = os.environ.get("COLUMNS")
     os.environ["COLUMNS"] = _WIDTH  # argparse wraps to this width
     try:

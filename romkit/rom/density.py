@@ -146,7 +146,22 @@ class SwingTwistDensity(DensityMixin, BaseEstimator):
         return self._stats(d, tau, check_weights(sample_weight, q.shape[0]), sing)
 
     def accumulate_swing_twist(self, d, tau, sample_weight=None) -> SwingTwistStats:
-        """Statistics of swing directions `d` (n, 3) (parent frame) and twists `tau` (n,)."""
+        """Statistics of swing directions and twists, without fitting (the map step).
+
+        Parameters
+        ----------
+        d : array-like, shape (n, 3)
+            Swing directions in the parent frame (normalised here).
+        tau : array-like, shape (n,)
+            Twists about the bone axis, radians; NaN where singular.
+        sample_weight : array-like, shape (n,), optional
+            Non-negative weights.
+
+        Returns
+        -------
+        SwingTwistStats
+            Additive statistics for `fit_stats`.
+        """
         d = check_unit_vectors(d, "d")
         tau = np.asarray(tau, dtype=float)
         if tau.shape != (d.shape[0],):
@@ -188,7 +203,22 @@ class SwingTwistDensity(DensityMixin, BaseEstimator):
         return self.fit_stats(self.accumulate(X, sample_weight))
 
     def fit_swing_twist(self, d, tau, sample_weight=None) -> SwingTwistDensity:
-        """Fit to swing directions `d` (n, 3) and twists `tau` (n,); returns self."""
+        """Fit to swing directions and twists.
+
+        Parameters
+        ----------
+        d : array-like, shape (n, 3)
+            Swing directions in the parent frame (normalised here).
+        tau : array-like, shape (n,)
+            Twists about the bone axis, radians; NaN where singular.
+        sample_weight : array-like, shape (n,), optional
+            Non-negative weights, not all zero.
+
+        Returns
+        -------
+        SwingTwistDensity
+            This estimator, fitted.
+        """
         return self.fit_stats(self.accumulate_swing_twist(d, tau, sample_weight))
 
     def partial_fit(self, X, y=None, sample_weight=None) -> SwingTwistDensity:
@@ -303,10 +333,21 @@ class SwingTwistDensity(DensityMixin, BaseEstimator):
         return float(np.nanmean(self.score_samples(X)))
 
     def score_samples(self, X, exact: bool = False) -> np.ndarray:
-        """Log density at quaternions `X`, shape (n, 4) -> (n,); NaN where singular.
+        """Log density at rotations; NaN where singular.
 
-        The density is w.r.t. area on S^2 (swing direction) times twist angle. ``exact``
-        evaluates the unbinned KDE of the kept samples instead of the table.
+        The density is w.r.t. area on S^2 (swing direction) times twist angle.
+
+        Parameters
+        ----------
+        X : array-like, shape (n, 4)
+            Quaternions, scalar-last.
+        exact : bool
+            Evaluate the unbinned KDE of the kept samples instead of the table.
+
+        Returns
+        -------
+        ndarray, shape (n,)
+            Log density, per steradian per radian.
         """
         self._check_fitted()
         check_n_features(self, X)
@@ -335,7 +376,22 @@ class SwingTwistDensity(DensityMixin, BaseEstimator):
         return out
 
     def score_swing_twist(self, d, tau, exact: bool = False) -> np.ndarray:
-        """Log density at swing directions `d` (n, 3) (parent frame) and twists `tau` (n,)."""
+        """Log density at swing directions and twists.
+
+        Parameters
+        ----------
+        d : array-like, shape (n, 3)
+            Swing directions in the parent frame (normalised here).
+        tau : array-like, shape (n,)
+            Twists about the bone axis, radians; NaN where singular.
+        exact : bool
+            Evaluate the unbinned KDE of the kept samples instead of the table.
+
+        Returns
+        -------
+        ndarray, shape (n,)
+            Log density, per steradian per radian; NaN where `tau` is NaN.
+        """
         self._check_fitted()
         d = check_unit_vectors(d, "d") @ self.frame_.T
         tau = np.asarray(tau, dtype=float)
@@ -365,11 +421,23 @@ class SwingTwistDensity(DensityMixin, BaseEstimator):
         return r
 
     def sample(self, n_samples: int = 1, random_state=None) -> np.ndarray:
-        """Draw rotations, quaternions shape (n_samples, 4).
+        """Draw rotations from the density.
 
         With the statistics (after `fit`, or `from_state` of a state that has them) this is
         exact for the binned KDE: a bin by weight, then the kernels around its centre.
         Without them, cells are drawn from the table and jittered uniformly inside.
+
+        Parameters
+        ----------
+        n_samples : int
+            How many.
+        random_state : int, numpy.random.Generator or None
+            Seed of `numpy.random.default_rng`.
+
+        Returns
+        -------
+        ndarray, shape (n_samples, 4)
+            Quaternions, scalar-last.
         """
         self._check_fitted()
         rng = np.random.default_rng(random_state)
@@ -405,6 +473,16 @@ class SwingTwistDensity(DensityMixin, BaseEstimator):
         ``"cv_scores"``, ``"cv_twist_bandwidths"``, ``"cv_twist_scores"`` and, with
         `include_stats`, ``"stats.<name>"`` for each array of `SwingTwistStats.get_state`.
         Raw samples (exact evaluation) are never included.
+
+        Parameters
+        ----------
+        include_stats : bool
+            Also the binned statistics (so a reloaded density can `partial_fit`).
+
+        Returns
+        -------
+        dict
+            The state, for `from_state`.
         """
         self._check_fitted()
         g = self.grid_
@@ -426,7 +504,18 @@ class SwingTwistDensity(DensityMixin, BaseEstimator):
 
     @classmethod
     def from_state(cls, state: dict) -> SwingTwistDensity:
-        """Rebuild a fitted density from `get_state` output, without refitting."""
+        """Rebuild a fitted density from `get_state` output, without refitting.
+
+        Parameters
+        ----------
+        state : dict
+            What `get_state` returned (arrays may come back from a file).
+
+        Returns
+        -------
+        SwingTwistDensity
+            The fitted density (exact evaluation unavailable: no raw samples).
+        """
         p = state["params"]
         if p.get("kind") != "SwingTwistDensity":
             raise ValueError(f"Expected a SwingTwistDensity state, got kind {p.get('kind')!r}")

@@ -27,7 +27,18 @@ __all__ = ["quat_from_swing_twist", "swing_angle", "swing_twist_from_quat", "wra
 
 
 def wrap_angle(a: np.ndarray) -> np.ndarray:
-    """Wrap angles to ``[-pi, pi)``."""
+    """Wrap angles to ``[-pi, pi)``.
+
+    Parameters
+    ----------
+    a : array-like
+        Angles, radians.
+
+    Returns
+    -------
+    ndarray
+        The same angles modulo 2 pi, in ``[-pi, pi)``, same shape.
+    """
     return (np.asarray(a, dtype=float) + np.pi) % (2.0 * np.pi) - np.pi
 
 
@@ -90,7 +101,20 @@ def swing_twist_from_quat(
 
 
 def swing_angle(d: np.ndarray, axis) -> np.ndarray:
-    """Swing angle ``arccos(d . axis)`` in ``[0, pi]``, shape (...)."""
+    """Swing angle ``arccos(d . axis)``.
+
+    Parameters
+    ----------
+    d : array-like, shape (..., 3)
+        Unit swing directions.
+    axis : array-like, shape (3,) or (..., 3)
+        The bone axis at rest (normalised here).
+
+    Returns
+    -------
+    ndarray, shape (...)
+        Radians, in ``[0, pi]``.
+    """
     a = _unit_axis(axis)
     return np.arccos(np.clip(np.sum(np.asarray(d, dtype=float) * a, axis=-1), -1.0, 1.0))
 
