@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 from scipy.stats import vonmises_fisher
-from sklearn.base import BaseEstimator, DensityMixin
+from sklearn.base import BaseEstimator
 from sklearn.utils.validation import check_array, check_is_fitted
 
 from romkit.rom.grid import (
@@ -28,6 +28,7 @@ from romkit.rom.grid import (
 )
 from romkit.rom.kernels import (
     CV_FACTORS,
+    MeanScoreMixin,
     check_n_features,
     check_weights,
     fold_labels,
@@ -60,7 +61,7 @@ def _check_quat(q, fitting: bool = False, estimator=None) -> np.ndarray:
     return q
 
 
-class SwingTwistDensity(DensityMixin, BaseEstimator):
+class SwingTwistDensity(MeanScoreMixin, BaseEstimator):
     """Kernel density of a ball joint's rotations in swing-twist coordinates.
 
     Parameters
@@ -311,26 +312,6 @@ class SwingTwistDensity(DensityMixin, BaseEstimator):
     # ---- evaluate -----------------------------------------------------------------------
     def _check_fitted(self) -> None:
         check_is_fitted(self, "table_")
-
-    def score(self, X, y=None) -> float:
-        """Mean log-likelihood of rotations, over the non-singular ones.
-
-        The mean (see `SphereKDE.score`); singular rotations (NaN in `score_samples`) are
-        left out, as `fit` leaves them out.
-
-        Parameters
-        ----------
-        X : array-like, shape (n, 4)
-            Quaternions, scalar-last.
-        y : None
-            Ignored; present for the scikit-learn API.
-
-        Returns
-        -------
-        float
-            ``nanmean(score_samples(X))``.
-        """
-        return float(np.nanmean(self.score_samples(X)))
 
     def score_samples(self, X, exact: bool = False) -> np.ndarray:
         """Log density at rotations; NaN where singular.

@@ -11,11 +11,11 @@ from __future__ import annotations
 
 import numpy as np
 from scipy.spatial.transform import Rotation
-from sklearn.base import BaseEstimator, DensityMixin
+from sklearn.base import BaseEstimator
 from sklearn.utils.validation import check_array, check_is_fitted
 
 from romkit.rom.circular import CircularKDE
-from romkit.rom.kernels import check_n_features, check_weights
+from romkit.rom.kernels import MeanScoreMixin, check_n_features, check_weights
 from romkit.rom.swing_twist import wrap_angle
 
 __all__ = ["HingeDensity"]
@@ -44,7 +44,7 @@ def _flexion_off_axis(q: np.ndarray, axis: np.ndarray) -> tuple[np.ndarray, np.n
     return wrap_angle(2.0 * np.arctan2(p, q[:, 3])), 2.0 * np.arccos(np.clip(c, 0.0, 1.0))
 
 
-class HingeDensity(DensityMixin, BaseEstimator):
+class HingeDensity(MeanScoreMixin, BaseEstimator):
     """Density of a hinge joint's flexion, with its axis estimated from the data.
 
     Parameters
@@ -170,23 +170,6 @@ class HingeDensity(DensityMixin, BaseEstimator):
         check_n_features(self, X)
         flexion = self.flexion(X)
         return self.flexion_kde_.score_samples(flexion)
-
-    def score(self, X, y=None) -> float:
-        """Mean log-likelihood of rotations (see `SphereKDE.score`).
-
-        Parameters
-        ----------
-        X : array-like, shape (n, 4)
-            Quaternions, scalar-last.
-        y : None
-            Ignored; present for the scikit-learn API.
-
-        Returns
-        -------
-        float
-            ``mean(score_samples(X))``.
-        """
-        return float(np.mean(self.score_samples(X)))
 
     def sample(self, n_samples: int = 1, random_state=None) -> np.ndarray:
         """Pure hinge rotations with flexion from the density.

@@ -16,6 +16,7 @@ from sklearn.base import BaseEstimator, DensityMixin
 from sklearn.utils.validation import check_is_fitted
 
 __all__ = [
+    "MeanScoreMixin",
     "check_n_features",
     "check_weights",
     "fold_labels",
@@ -219,7 +220,34 @@ def logsumexp_dot(a: np.ndarray, b: np.ndarray, log_w: np.ndarray, shift: float)
 CV_FACTORS = np.logspace(-1.0, 2.0, 13)
 
 
-class ConcentrationKDE(DensityMixin, BaseEstimator):
+class MeanScoreMixin(DensityMixin):
+    """`score` as the mean log-likelihood, for romkit's density estimators."""
+
+    def score(self, X, y=None) -> float:
+        """Mean log-likelihood of `X` under the density (higher is better).
+
+        The mean, like `sklearn.mixture.GaussianMixture.score` (not the total of
+        `sklearn.neighbors.KernelDensity.score`), so scores of sets of different sizes
+        compare, e.g. across the folds of `sklearn.model_selection.GridSearchCV`.
+        Samples whose log density is NaN (singular rotations of `SwingTwistDensity`, left
+        out of its fit too) are left out of the mean.
+
+        Parameters
+        ----------
+        X : array-like
+            Samples, in the shape `score_samples` takes.
+        y : None
+            Ignored; present for the scikit-learn API.
+
+        Returns
+        -------
+        float
+            ``nanmean(score_samples(X))``.
+        """
+        return float(np.nanmean(self.score_samples(X)))
+
+
+class ConcentrationKDE(MeanScoreMixin, BaseEstimator):
     """What `SphereKDE` and `CircularKDE` share: parameters, bandwidth choice, fitted state.
 
     Subclasses call `_fit_samples` with their checked data, a rule of thumb and a
@@ -277,27 +305,6 @@ class ConcentrationKDE(DensityMixin, BaseEstimator):
     def score_samples(self, X) -> np.ndarray:
         """Log density at `X`, shape (m,) (defined by the subclasses)."""
         raise NotImplementedError
-
-    def score(self, X, y=None) -> float:
-        """Mean log-likelihood of `X` under the density (higher is better).
-
-        The mean, like `sklearn.mixture.GaussianMixture.score` (not the total of
-        `sklearn.neighbors.KernelDensity.score`), so scores of sets of different sizes
-        compare, e.g. across the folds of `sklearn.model_selection.GridSearchCV`.
-
-        Parameters
-        ----------
-        X : array-like
-            Samples, in the shape `score_samples` takes.
-        y : None
-            Ignored; present for the scikit-learn API.
-
-        Returns
-        -------
-        float
-            ``mean(score_samples(X))``.
-        """
-        return float(np.mean(self.score_samples(X)))
 
     def _check_fitted(self) -> None:
         check_is_fitted(self, "X_")
