@@ -15,6 +15,8 @@ samples kept by `fit`) with ``exact=True``.
 from __future__ import annotations
 
 import numpy as np
+from sklearn.base import BaseEstimator
+from sklearn.utils.validation import check_array, check_is_fitted
 
 from romkit.rom.grid import (
     SwingTwistGrid,
@@ -25,6 +27,8 @@ from romkit.rom.grid import (
 )
 from romkit.rom.kernels import (
     CV_FACTORS,
+    MeanScoreMixin,
+    check_n_features,
     check_weights,
     fold_labels,
     heldout_scores,
@@ -44,14 +48,18 @@ __all__ = ["SwingTwistDensity"]
 _CHUNK = 1 << 16
 
 
-def _check_quat(q) -> np.ndarray:
-    q = np.asarray(q, dtype=float)
+def _check_quat(q, fitting: bool = False, estimator=None) -> np.ndarray:
+    """Quaternions (n, 4); when `fitting`, at least one and all finite (`check_array`)."""
+    if fitting:
+        q = check_array(q, dtype=float, ensure_2d=False, allow_nd=True, estimator=estimator)
+    else:  # evaluation: NaN rows give NaN (no finiteness pass over millions of frames)
+        q = np.asarray(q, dtype=float)
     if q.ndim != 2 or q.shape[1] != 4:
         raise ValueError(f"Expected `X` to have shape (n, 4), got {q.shape}")
     return q
 
 
-class SwingTwistDensity:
+class SwingTwistDensity(MeanScoreMixin, BaseEstimator):
     """Kernel density of a ball joint's rotations in swing-twist coordinates.
 
     Parameters
@@ -118,13 +126,41 @@ class SwingTwistDensity:
         return d @ f.T, tau, sing
 
     def accumulate(self, X, sample_weight=None) -> SwingTwistStats:
-        """Statistics of quaternions `X`, shape (n, 4), without fitting (the map step)."""
-        q = _check_quat(X)
+        """Statistics of quaternions, without fitting (the map step).
+
+        Parameters
+        ----------
+        X : array-like, shape (n, 4)
+            Quaternions, scalar-last, at least one.
+        sample_weight : array-like, shape (n,), optional
+            Non-negative weights.
+
+        Returns
+        -------
+        SwingTwistStats
+            Additive statistics for `fit_stats`.
+        """
+        q = _check_quat(X, fitting=True, estimator=self)
         d, tau, sing = self._bone(q)
         return self._stats(d, tau, check_weights(sample_weight, q.shape[0]), sing)
 
     def accumulate_swing_twist(self, d, tau, sample_weight=None) -> SwingTwistStats:
-        """Statistics of swing directions `d` (n, 3) (parent frame) and twists `tau` (n,)."""
+        """Statistics of swing directions and twists, without fitting (the map step).
+
+        Parameters
+        ----------
+        d : array-like, shape (n, 3)
+            Swing directions in the parent frame (normalised here).
+        tau : array-like, shape (n,)
+            Twists about the bone axis, radians; NaN where singular.
+        sample_weight : array-like, shape (n,), optional
+            Non-negative weights.
+
+        Returns
+        -------
+        SwingTwistStats
+            Additive statistics for `fit_stats`.
+        """
         d = check_unit_vectors(d, "d")
         tau = np.asarray(tau, dtype=float)
         if tau.shape != (d.shape[0],):
@@ -146,18 +182,67 @@ class SwingTwistDensity:
         return st
 
     # ---- fit ----------------------------------------------------------------------------
-    def fit(self, X, sample_weight=None) -> SwingTwistDensity:
-        """Fit to quaternions `X`, shape (n, 4), scalar-last; returns self."""
+    def fit(self, X, y=None, sample_weight=None) -> SwingTwistDensity:
+        """Fit to rotations.
+
+        Parameters
+        ----------
+        X : array-like, shape (n, 4)
+            Quaternions, scalar-last, at least one non-singular.
+        y : None
+            Ignored; present for the scikit-learn API.
+        sample_weight : array-like, shape (n,), optional
+            Non-negative weights, not all zero.
+
+        Returns
+        -------
+        SwingTwistDensity
+            This estimator, fitted.
+        """
         return self.fit_stats(self.accumulate(X, sample_weight))
 
     def fit_swing_twist(self, d, tau, sample_weight=None) -> SwingTwistDensity:
-        """Fit to swing directions `d` (n, 3) and twists `tau` (n,); returns self."""
+        """Fit to swing directions and twists.
+
+        Parameters
+        ----------
+        d : array-like, shape (n, 3)
+            Swing directions in the parent frame (normalised here).
+        tau : array-like, shape (n,)
+            Twists about the bone axis, radians; NaN where singular.
+        sample_weight : array-like, shape (n,), optional
+            Non-negative weights, not all zero.
+
+        Returns
+        -------
+        SwingTwistDensity
+            This estimator, fitted.
+        """
         return self.fit_stats(self.accumulate_swing_twist(d, tau, sample_weight))
 
-    def partial_fit(self, X, sample_weight=None) -> SwingTwistDensity:
-        """Add quaternions `X` (n, 4) to the statistics and refit (bandwidths re-chosen)."""
+    def partial_fit(self, X, y=None, sample_weight=None) -> SwingTwistDensity:
+        """Add rotations to the statistics and refit (bandwidths re-chosen).
+
+        Parameters
+        ----------
+        X : array-like, shape (n, 4)
+            Quaternions, scalar-last.
+        y : None
+            Ignored; present for the scikit-learn API.
+        sample_weight : array-like, shape (n,), optional
+            Non-negative weights.
+
+        Returns
+        -------
+        SwingTwistDensity
+            This estimator, refitted.
+        """
+        if hasattr(self, "n_features_in_"):
+            check_n_features(self, X)
         st = self.accumulate(X, sample_weight)
         if hasattr(self, "stats_"):
+            if self.stats_ is None:
+                raise ValueError("partial_fit needs the statistics; this density has none")
             st = self.stats_ + st
         return self.fit_stats(st)
 
@@ -215,25 +300,37 @@ class SwingTwistDensity:
         self.bandwidth_, self.twist_bandwidth_ = float(kappa), float(nu)
         self.frame_ = stats.frame
         self.grid_ = stats.grid
-        self.stats_ = stats
+        self.stats_: SwingTwistStats | None = stats
         self.n_frames_ = stats.n_frames
         self.n_singular_ = int(stats.extra.get("n_singular", 0))
         self.table_ = smooth_table(stats.counts, stats.grid, kappa, nu)
         self.samples_ = stats.extra.get("samples")
+        self.n_features_in_ = 4
         return self
 
     # ---- evaluate -----------------------------------------------------------------------
-    def _check_fitted(self):
-        if not hasattr(self, "table_"):
-            raise RuntimeError("This SwingTwistDensity is not fitted yet; call `fit` first")
+    def _check_fitted(self) -> None:
+        check_is_fitted(self, "table_")
 
     def score_samples(self, X, exact: bool = False) -> np.ndarray:
-        """Log density at quaternions `X`, shape (n, 4) -> (n,); NaN where singular.
+        """Log density at rotations; NaN where singular.
 
-        The density is w.r.t. area on S^2 (swing direction) times twist angle. ``exact``
-        evaluates the unbinned KDE of the kept samples instead of the table.
+        The density is w.r.t. area on S^2 (swing direction) times twist angle.
+
+        Parameters
+        ----------
+        X : array-like, shape (n, 4)
+            Quaternions, scalar-last.
+        exact : bool
+            Evaluate the unbinned KDE of the kept samples instead of the table.
+
+        Returns
+        -------
+        ndarray, shape (n,)
+            Log density, per steradian per radian.
         """
         self._check_fitted()
+        check_n_features(self, X)
         q = _check_quat(X)
         if exact:
             d, tau, sing = self._bone(q)
@@ -259,7 +356,22 @@ class SwingTwistDensity:
         return out
 
     def score_swing_twist(self, d, tau, exact: bool = False) -> np.ndarray:
-        """Log density at swing directions `d` (n, 3) (parent frame) and twists `tau` (n,)."""
+        """Log density at swing directions and twists.
+
+        Parameters
+        ----------
+        d : array-like, shape (n, 3)
+            Swing directions in the parent frame (normalised here).
+        tau : array-like, shape (n,)
+            Twists about the bone axis, radians; NaN where singular.
+        exact : bool
+            Evaluate the unbinned KDE of the kept samples instead of the table.
+
+        Returns
+        -------
+        ndarray, shape (n,)
+            Log density, per steradian per radian; NaN where `tau` is NaN.
+        """
         self._check_fitted()
         d = check_unit_vectors(d, "d") @ self.frame_.T
         tau = np.asarray(tau, dtype=float)
@@ -289,11 +401,23 @@ class SwingTwistDensity:
         return r
 
     def sample(self, n_samples: int = 1, random_state=None) -> np.ndarray:
-        """Draw rotations, quaternions shape (n_samples, 4).
+        """Draw rotations from the density.
 
         With the statistics (after `fit`, or `from_state` of a state that has them) this is
         exact for the binned KDE: a bin by weight, then the kernels around its centre.
         Without them, cells are drawn from the table and jittered uniformly inside.
+
+        Parameters
+        ----------
+        n_samples : int
+            How many.
+        random_state : int, numpy.random.Generator or None
+            Seed of `numpy.random.default_rng`.
+
+        Returns
+        -------
+        ndarray, shape (n_samples, 4)
+            Quaternions, scalar-last.
         """
         self._check_fitted()
         rng = np.random.default_rng(random_state)
@@ -331,6 +455,16 @@ class SwingTwistDensity:
         ``"cv_scores"``, ``"cv_twist_bandwidths"``, ``"cv_twist_scores"`` and, with
         `include_stats`, ``"stats.<name>"`` for each array of `SwingTwistStats.get_state`.
         Raw samples (exact evaluation) are never included.
+
+        Parameters
+        ----------
+        include_stats : bool
+            Also the binned statistics (so a reloaded density can `partial_fit`).
+
+        Returns
+        -------
+        dict
+            The state, for `from_state`.
         """
         self._check_fitted()
         g = self.grid_
@@ -352,7 +486,18 @@ class SwingTwistDensity:
 
     @classmethod
     def from_state(cls, state: dict) -> SwingTwistDensity:
-        """Rebuild a fitted density from `get_state` output, without refitting."""
+        """Rebuild a fitted density from `get_state` output, without refitting.
+
+        Parameters
+        ----------
+        state : dict
+            What `get_state` returned (arrays may come back from a file).
+
+        Returns
+        -------
+        SwingTwistDensity
+            The fitted density (exact evaluation unavailable: no raw samples).
+        """
         p = state["params"]
         if p.get("kind") != "SwingTwistDensity":
             raise ValueError(f"Expected a SwingTwistDensity state, got kind {p.get('kind')!r}")
@@ -376,4 +521,5 @@ class SwingTwistDensity:
         sub = {k[6:]: v for k, v in state.items() if k.startswith("stats.")}
         self.stats_ = SwingTwistStats.from_state(sub) if sub else None
         self.samples_ = None
+        self.n_features_in_ = 4
         return self
