@@ -210,6 +210,7 @@ class ArmModel:
         *,
         mass: float = 70.0,
         sex: str = "male",
+        rig=None,
     ) -> ArmModel:
         """An arm with a skeleton's segment lengths, placed as in one frame of a take.
 
@@ -223,6 +224,8 @@ class ArmModel:
         mass : float
             Body mass, kg, for de Leva's segment masses.
         sex : {"male", "female"}
+        rig : ArmRig, RigMapping or path, optional
+            The arm's rig or a rig mapping file (docs/rigs.md).
 
         See Also
         --------
@@ -230,7 +233,7 @@ class ArmModel:
         """
         from romkit.arm.take import arm_model_from_motion
 
-        return arm_model_from_motion(motion, side, frame, mass=mass, sex=sex)
+        return arm_model_from_motion(motion, side, frame, mass=mass, sex=sex, rig=rig)
 
     # ----------------------------------------------------------------- frames
     @property

@@ -12,7 +12,7 @@ import numpy as np
 
 from romkit.arm.angles import ARM_DOF_NAMES
 from romkit.arm.costs import DensityModel, NaturalnessCost
-from romkit.arm.take import arm_angles_from_motion, arm_model_from_motion, arm_rig_from_motion
+from romkit.arm.take import arm_angles_from_motion, arm_model_from_motion, resolve_arm_rig
 from romkit.io.atomic import atomic_write
 from romkit.rom.reference import JointLimits, jarm_1995_limits
 from romkit.skeleton.motion import Motion
@@ -88,6 +88,7 @@ def score_motion(
     density: DensityModel | None = None,
     mass: float = 70.0,
     sex: str = "male",
+    rig=None,
 ) -> TakeScore:
     """Angles, cost terms and limit violations of one arm in every frame.
 
@@ -106,6 +107,8 @@ def score_motion(
         Learnt joint densities; without one there is no density term.
     mass, sex
         For de Leva's segment masses in the potential-energy term.
+    rig : ArmRig, RigMapping or path, optional
+        The arm's rig or a rig mapping file (docs/rigs.md); detected by default.
 
     Notes
     -----
@@ -113,7 +116,7 @@ def score_motion(
     (upright): the score is a function of the arm's posture only.
     """
     limits = jarm_1995_limits() if limits is None else limits
-    rig = arm_rig_from_motion(motion, side)
+    rig = resolve_arm_rig(motion, side, rig)
     v = arm_angles_from_motion(motion, side, rig=rig)
     arm = arm_model_from_motion(motion.skeleton, side, mass=mass, sex=sex, rig=rig)
     w = dict(DEFAULT_WEIGHTS if weights is None else weights)

@@ -28,7 +28,7 @@ import numpy as np
 from romkit.arm.costs import NaturalnessCost
 from romkit.arm.ik import WristPose, solve_ik, swivel_angle_from_positions
 from romkit.arm.model import ArmModel
-from romkit.arm.take import arm_model_from_motion, arm_rig_from_motion, arm_trajectory_from_motion
+from romkit.arm.take import arm_model_from_motion, arm_trajectory_from_motion, resolve_arm_rig
 from romkit.rom.limits import DEFAULT_PHYSICAL_BOUNDS
 from romkit.rom.reference import JointLimits
 from romkit.skeleton.motion import Motion
@@ -115,6 +115,7 @@ def recorded_swivel(
     *,
     reference_frame: int | None = None,
     world_up: np.ndarray = (0.0, 1.0, 0.0),
+    rig=None,
 ) -> RecordedSwivel:
     """Wrist poses, elbows and swivel angles of one arm of a take.
 
@@ -128,10 +129,12 @@ def recorded_swivel(
         Frame placing the arm model; the first of `frames` by default.
     world_up : array-like, shape (3,)
         The take's up direction (BVH and ASF/AMC are Y-up).
+    rig : ArmRig, RigMapping or path, optional
+        The arm's rig or a rig mapping file (docs/rigs.md); detected by default.
     """
     frames = np.arange(motion.n_frames) if frames is None else np.asarray(frames, dtype=int)
     ref = int(frames[0]) if reference_frame is None else int(reference_frame)
-    rig = arm_rig_from_motion(motion, side)
+    rig = resolve_arm_rig(motion, side, rig)
     traj = arm_trajectory_from_motion(motion, side, rig=rig)
     arm = arm_model_from_motion(motion, side, frame=ref, rig=rig)
     A = (arm.thorax @ np.swapaxes(traj.thorax, -1, -2))[frames]  # (n, 3, 3)

@@ -21,7 +21,9 @@ Rest-pose assumptions (documented in docs/conventions.md):
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import os
+import re
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy.spatial.transform import Rotation
@@ -34,6 +36,7 @@ from romkit.arm.angles import (
 from romkit.arm.anthropometry import segment_parameters
 from romkit.arm.model import ArmModel, thorax_from_directions
 from romkit.skeleton.arms import ArmChain, find_arm
+from romkit.skeleton.calibration import Calibration, calibration_from_motion, rest_calibration
 from romkit.skeleton.kinematics import (
     Pose,
     forward_kinematics,
@@ -42,6 +45,7 @@ from romkit.skeleton.kinematics import (
 )
 from romkit.skeleton.model import Skeleton
 from romkit.skeleton.motion import Motion
+from romkit.skeleton.rigfile import RigMapping, load_rig
 from romkit.skeleton.rotations import matrix_from_quat
 
 __all__ = [
@@ -51,9 +55,11 @@ __all__ = [
     "arm_model_from_motion",
     "arm_rig_from_motion",
     "arm_rig_from_skeleton",
+    "arm_chains_from_motion",
     "arm_trajectory_from_motion",
     "local_rotations_from_arm_angles",
     "motion_with_arm_angles",
+    "resolve_arm_rig",
 ]
 
 
@@ -74,7 +80,9 @@ class ArmRig:
     lengths : ndarray, shape (3,)
         Upper arm, forearm and hand lengths from the rest pose, metres.
     twist : float
-        Internal rotation assigned to the rest pose's upper arm, radians.
+        Internal rotation assigned to the calibration pose's upper arm, radians.
+    calibration : Calibration or None
+        The pose the rig was read in (None: the rest pose).
     """
 
     side: str
@@ -83,6 +91,7 @@ class ArmRig:
     segment_local: np.ndarray
     lengths: np.ndarray
     twist: float = 0.0
+    calibration: Calibration | None = None
 
 
 def _unit(v: np.ndarray) -> np.ndarray:
@@ -120,10 +129,65 @@ def _segment_frames(d_up: np.ndarray, d_fo: np.ndarray, d_ha: np.ndarray, twist:
     return np.stack([z_up, z_fo, z_ha])
 
 
+def _thorax_at(
+    joints: np.ndarray, arm: ArmChain, other: ArmChain | None, root: int | None
+) -> np.ndarray:
+    """Thorax frame (columns left, up, forward) from both shoulders and the spine.
+
+    "left" runs from the right to the left shoulder (humerus) joint, "up" from the
+    root (pelvis) to the midpoint of the shoulders, made orthogonal to "left". With
+    one arm only, "left" runs from the thorax joint to that shoulder and "up" from
+    the root to the thorax joint.
+    """
+    sign = 1.0 if arm.side == "left" else -1.0
+    sh = joints[arm.shoulder]
+    if other is not None:
+        left = sign * (sh - joints[other.shoulder])
+        top = 0.5 * (sh + joints[other.shoulder])
+    else:
+        left = sign * (sh - joints[arm.thorax])
+        top = joints[arm.thorax]
+    up = top - joints[root] if root is not None else np.array([0.0, 1.0, 0.0])
+    if np.linalg.norm(up) < 1e-9:
+        up = np.array([0.0, 1.0, 0.0])
+    return thorax_from_directions(up, left)
+
+
+_INDEX = re.compile(r"index", re.I)
+_PINKY = re.compile(r"(pinky|little)", re.I)
+
+
+def _finger_spread(skeleton: Skeleton, hand: int, joints: np.ndarray) -> np.ndarray | None:
+    """Pinky-to-index direction across the palm (ulnar to radial), if the hand has both."""
+    kids = skeleton.children(hand)
+    index = [k for k in kids if _INDEX.search(skeleton.names[k].split(":")[-1])]
+    pinky = [k for k in kids if _PINKY.search(skeleton.names[k].split(":")[-1])]
+    if len(index) != 1 or len(pinky) != 1:
+        return None
+    d = joints[index[0]] - joints[pinky[0]]
+    return d if np.linalg.norm(d) > 0 else None
+
+
+def _hand_frame(d_ha: np.ndarray, radial: np.ndarray) -> np.ndarray:
+    """Side-frame hand frame: long axis along `d_ha`, radial axis towards `radial`."""
+    y = -d_ha
+    z = radial - (radial @ y) * y
+    if np.linalg.norm(z) < 1e-9:
+        raise ValueError("Expected the palm's finger bases across the hand, they are along it")
+    z = _unit(z)
+    return np.stack([np.cross(y, z), y, z], axis=1)
+
+
 def arm_rig_from_skeleton(
-    skeleton: Skeleton, side: str, *, chain: ArmChain | None = None, twist: float = 0.0
+    skeleton: Skeleton,
+    side: str,
+    *,
+    chain: ArmChain | None = None,
+    twist: float = 0.0,
+    calibration: Calibration | None = None,
+    other: ArmChain | None = None,
 ) -> ArmRig:
-    """The `ArmRig` of one arm, from the skeleton's rest pose.
+    """The `ArmRig` of one arm, from the skeleton's calibration pose.
 
     Parameters
     ----------
@@ -132,16 +196,23 @@ def arm_rig_from_skeleton(
     chain : ArmChain, optional
         The arm's joints; found with `find_arm` by default.
     twist : float
-        Internal rotation of the rest pose's upper arm, radians (0: the rest pose
-        has none); `arm_rig_from_motion` estimates it from a take.
+        Internal rotation of the calibration pose's upper arm, radians (0: it has
+        none); `arm_rig_from_motion` estimates it from a take.
+    calibration : Calibration, optional
+        The pose the geometry is read in; the rest pose by default (see
+        `romkit.skeleton.calibration`).
+    other : ArmChain, optional
+        The other arm, for the thorax frame's "left" axis; found by default.
 
     Raises
     ------
     ValueError
-        If the arm cannot be found or its rest pose is degenerate.
+        If the arm cannot be found or its calibration pose is degenerate.
     """
-    arm = find_arm(skeleton, side) if chain is None else chain
-    joints, es = rest_pose_positions(skeleton)
+    cal = rest_calibration(skeleton) if calibration is None else calibration
+    arm = find_arm(skeleton, side, calibration=cal) if chain is None else chain
+    joints, es, rot = cal.positions, cal.end_sites, cal.rotations
+    hand = arm.hand_joint
     sh, el, wr = joints[arm.shoulder], joints[arm.elbow], joints[arm.wrist]
     if arm.hand_end is not None:
         hand_end = joints[arm.hand_end]
@@ -149,32 +220,34 @@ def arm_rig_from_skeleton(
         hand_end = es[arm.hand_end_site]
     else:
         hand_end = None
-    # Thorax frame at rest (world rotations are the identity at rest).
     root = int(skeleton.ancestors(arm.thorax)[-1]) if skeleton.parents[arm.thorax] >= 0 else None
-    up = joints[arm.thorax] - joints[root] if root is not None else np.array([0.0, 1.0, 0.0])
-    if np.linalg.norm(up) < 1e-9:
-        up = np.array([0.0, 1.0, 0.0])
-    other_side = "right" if side == "left" else "left"
-    try:
-        other = find_arm(skeleton, other_side, root=root) if chain is None else None
-    except ValueError:
-        other = None
+    if other is None:
+        other_side = "right" if side == "left" else "left"
+        try:
+            other = find_arm(skeleton, other_side, root=root, calibration=cal)
+        except ValueError:
+            other = None
+    thorax = _thorax_at(joints, arm, other, root)
     sign = 1.0 if side == "left" else -1.0
-    if other is not None:
-        left = sign * (sh - joints[other.shoulder])
-    else:
-        left = sign * (sh - joints[arm.thorax])
-    thorax = thorax_from_directions(up, left)
-    # Segment frames: the zero-posture frame swung onto each bone's rest direction,
-    # computed in side-frame coordinates (where every arm is a left arm).
+    # Segment frames: the zero-posture frame swung onto each bone's calibration
+    # direction, computed in side-frame coordinates (where every arm is a left arm).
     mirror = np.array([sign, 1.0, 1.0])
 
     def side_dir(v: np.ndarray) -> np.ndarray:
         return _unit((thorax.T @ v) * mirror)
 
     d_up, d_fo = side_dir(el - sh), side_dir(wr - el)
-    d_ha = side_dir(hand_end - wr) if hand_end is not None else d_fo
-    seg_world = thorax @ mirror_rotations(_segment_frames(d_up, d_fo, d_ha, twist), side)
+    if hand_end is not None and np.linalg.norm(hand_end - joints[hand]) > 0:
+        d_ha = side_dir(hand_end - joints[hand])
+    else:
+        d_ha = d_fo
+    frames = _segment_frames(d_up, d_fo, d_ha, twist)
+    spread = _finger_spread(skeleton, hand, joints)
+    if spread is not None and cal.source != "rest pose":
+        frames[2] = _hand_frame(d_ha, side_dir(spread))
+    seg_world = thorax @ mirror_rotations(frames, side)
+    carriers = (arm.shoulder, arm.elbow, hand)
+    seg_local = np.stack([rot[j].T @ seg_world[k] for k, j in enumerate(carriers)])
     lengths = np.array(
         [
             np.linalg.norm(el - sh),
@@ -184,7 +257,7 @@ def arm_rig_from_skeleton(
     )
     if lengths[0] <= 0 or lengths[1] <= 0:
         raise ValueError(f"Expected a {side} arm with non-zero upper arm and forearm at rest")
-    return ArmRig(side, arm, thorax, seg_world, lengths, float(twist))
+    return ArmRig(side, arm, rot[arm.thorax].T @ thorax, seg_local, lengths, float(twist))
 
 
 #: Elbow flexion (degrees) the 90th percentile of a take must reach before its
@@ -192,10 +265,53 @@ def arm_rig_from_skeleton(
 MIN_FLEXION_FOR_TWIST = 30.0
 
 
+def arm_chains_from_motion(
+    motion: Motion,
+    *,
+    rig: RigMapping | str | os.PathLike | dict | None = None,
+    calibration: Calibration | None = None,
+) -> tuple[dict[str, ArmChain], dict[str, str]]:
+    """Both arms' chains of a take, by side, and why a side has none.
+
+    Parameters
+    ----------
+    motion : Motion
+    rig : RigMapping, path or dict, optional
+        A rig mapping (see `romkit.skeleton.rigfile`); sides it leaves out are
+        detected.
+    calibration : Calibration, optional
+        By default `calibration_from_motion` with the rig's ``rest_frame``.
+    """
+    mapping = load_rig(rig)
+    if calibration is None:
+        rest = mapping.rest_frame if mapping is not None else None
+        calibration = calibration_from_motion(motion, rest)
+    chains, errors = {}, {}
+    for side in ("left", "right"):
+        roles = mapping.side(side) if mapping is not None else None
+        try:
+            chains[side] = find_arm(
+                motion.skeleton, side, mapping=roles, calibration=calibration, motion=motion
+            )
+        except ValueError as exc:
+            if roles is not None:
+                raise ValueError(f"{mapping.where()}: {exc}") from None
+            errors[side] = str(exc)
+    return chains, errors
+
+
 def arm_rig_from_motion(
-    motion: Motion, side: str, *, chain: ArmChain | None = None, fit_twist: bool = True
+    motion: Motion,
+    side: str,
+    *,
+    chain: ArmChain | None = None,
+    fit_twist: bool = True,
+    rig: RigMapping | str | os.PathLike | dict | None = None,
+    rest_frame: int | None = None,
+    calibration: Calibration | None = None,
+    pose: Pose | None = None,
 ) -> ArmRig:
-    """The `ArmRig` of one arm, with the upper arm's rest twist fitted to the take.
+    """The `ArmRig` of one arm, with the upper arm's calibration twist fitted to the take.
 
     The elbow is a hinge: in the upper arm's frame the forearm moves in one plane,
     the flexion plane, whose normal is the flexion axis (the segment's x axis).
@@ -204,21 +320,48 @@ def arm_rig_from_motion(
     flexion plane's normal on that axis (the smallest eigenvector of the forearm
     directions' scatter across it), with the sign that makes the median elbow
     flexion positive. Takes whose elbow barely bends (90th percentile below
-    `MIN_FLEXION_FOR_TWIST` degrees) keep the rest-pose assumption.
+    `MIN_FLEXION_FOR_TWIST` degrees) keep the calibration-pose assumption.
 
     Parameters
     ----------
     motion : Motion
     side : {"left", "right"}
     chain : ArmChain, optional
+        The arm's joints (wins over `rig`).
     fit_twist : bool
-        Set to False to keep the rest-pose assumption.
+        Set to False to keep the calibration-pose assumption.
+    rig : RigMapping, path or dict, optional
+        A rig mapping file (see docs/rigs.md); by default the arms are detected.
+    rest_frame : int, optional
+        The calibration frame (wins over the rig file's ``rest_frame``); by default
+        the rest pose, or a T/A-pose frame of the take if the rest pose is
+        bone-aligned (see `romkit.skeleton.calibration`).
+    calibration : Calibration, optional
+        An already computed calibration (wins over `rest_frame`).
+    pose : Pose, optional
+        The take's forward kinematics with rotations, if already computed.
     """
-    rig = arm_rig_from_skeleton(motion.skeleton, side, chain=chain)
+    mapping = load_rig(rig)
+    if rest_frame is None and mapping is not None:
+        rest_frame = mapping.rest_frame
+    if calibration is None:
+        calibration = calibration_from_motion(motion, rest_frame, pose=pose)
+    if chain is None:
+        chains, errors = arm_chains_from_motion(motion, rig=mapping, calibration=calibration)
+        if side not in chains:
+            raise ValueError(errors.get(side, f"No {side} arm found"))
+        chain = chains[side]
+        other = chains.get("right" if side == "left" else "left")
+    else:
+        other = None
+    rig_ = arm_rig_from_skeleton(
+        motion.skeleton, side, chain=chain, calibration=calibration, other=other
+    )
+    rig_ = replace(rig_, calibration=calibration)
     if not fit_twist or motion.n_frames < 3:
-        return rig
-    pose = forward_kinematics(motion)  # shared by the measurement and both candidates
-    traj = arm_trajectory_from_motion(motion, side, rig=rig, pose=pose)
+        return rig_
+    pose = forward_kinematics(motion) if pose is None else pose  # shared by all candidates
+    traj = arm_trajectory_from_motion(motion, side, rig=rig_, pose=pose)
     rel = np.swapaxes(traj.thorax, -1, -2) @ traj.segments[:, 0]
     ru = mirror_rotations(rel, side)  # upper arm in side-frame coordinates
     fore = np.einsum("fji,fj->fi", traj.thorax, traj.wrist - traj.elbow)
@@ -226,17 +369,33 @@ def arm_rig_from_motion(
     u = np.einsum("fji,fj->fi", ru, fore / np.linalg.norm(fore, axis=-1, keepdims=True))
     flexion = np.degrees(np.arccos(np.clip(-u[:, 1], -1.0, 1.0)))
     if np.percentile(flexion, 90) < MIN_FLEXION_FOR_TWIST:
-        return rig
+        return rig_
     xz = u[:, [0, 2]]
     _, vec = np.linalg.eigh(xz.T @ xz)
     e = vec[:, 0]
     best = None
     for alpha in (np.arctan2(-e[1], e[0]), np.arctan2(e[1], -e[0])):
-        cand = arm_rig_from_skeleton(motion.skeleton, side, chain=chain, twist=alpha)
+        cand = arm_rig_from_skeleton(
+            motion.skeleton, side, chain=chain, twist=alpha, calibration=calibration, other=other
+        )
+        cand = replace(cand, calibration=calibration)
         v3 = arm_angles_from_motion(motion, side, rig=cand, pose=pose)[:, 3]
         if best is None or np.median(v3) > best[0]:
             best = (np.median(v3), cand)
     return best[1]
+
+
+def resolve_arm_rig(
+    motion: Motion,
+    side: str,
+    rig: ArmRig | RigMapping | str | os.PathLike | dict | None = None,
+    *,
+    pose: Pose | None = None,
+) -> ArmRig:
+    """`rig` itself if it is an `ArmRig`, otherwise `arm_rig_from_motion` with that mapping."""
+    if isinstance(rig, ArmRig):
+        return rig
+    return arm_rig_from_motion(motion, side, rig=rig, pose=pose)
 
 
 @dataclass(frozen=True)
@@ -262,15 +421,20 @@ class ArmTrajectory:
 
 
 def arm_trajectory_from_motion(
-    motion: Motion, side: str, *, rig: ArmRig | None = None, pose: Pose | None = None
+    motion: Motion,
+    side: str,
+    *,
+    rig: ArmRig | RigMapping | str | os.PathLike | None = None,
+    pose: Pose | None = None,
 ) -> ArmTrajectory:
     """Thorax frame, joint centres and segment frames of an arm in every frame."""
     rig = arm_rig_from_skeleton(motion.skeleton, side) if rig is None else rig
+    rig = resolve_arm_rig(motion, side, rig)
     pose = forward_kinematics(motion) if pose is None else pose
     c = rig.chain
     R = pose.rotations
     thorax = R[:, c.thorax] @ rig.thorax_local
-    joints = (c.shoulder, c.elbow, c.wrist)
+    joints = (c.shoulder, c.elbow, c.hand_joint)
     segments = np.stack([R[:, j] @ rig.segment_local[k] for k, j in enumerate(joints)], axis=1)
     p = pose.positions
     wrist = np.ascontiguousarray(p[:, c.wrist])
@@ -286,7 +450,11 @@ def arm_trajectory_from_motion(
 
 
 def arm_angles_from_motion(
-    motion: Motion, side: str, *, rig: ArmRig | None = None, pose: Pose | None = None
+    motion: Motion,
+    side: str,
+    *,
+    rig: ArmRig | RigMapping | str | os.PathLike | dict | None = None,
+    pose: Pose | None = None,
 ) -> np.ndarray:
     """The 7 anatomical angles of one arm in every frame of a take.
 
@@ -294,8 +462,9 @@ def arm_angles_from_motion(
     ----------
     motion : Motion
     side : {"left", "right"}
-    rig : ArmRig, optional
-        From `arm_rig_from_skeleton` by default.
+    rig : ArmRig, RigMapping or path, optional
+        An `ArmRig`, or a rig mapping (file) for `arm_rig_from_motion`; by
+        default `arm_rig_from_motion` detects the arm.
     pose : Pose, optional
         The take's forward kinematics, if already computed.
 
@@ -305,7 +474,7 @@ def arm_angles_from_motion(
         v0..v6 in radians (see `romkit.arm.angles`). Twist stored in the elbow or
         in the wrist joint counts as pronation either way.
     """
-    rig = arm_rig_from_motion(motion, side) if rig is None else rig
+    rig = resolve_arm_rig(motion, side, rig, pose=pose)
     traj = arm_trajectory_from_motion(motion, side, rig=rig, pose=pose)
     rel = np.swapaxes(traj.thorax, -1, -2)[:, None] @ traj.segments  # (F, 3, 3, 3)
     return arm_angles_from_segment_rotations(rel[:, 0], rel[:, 1], rel[:, 2], side)
@@ -328,15 +497,18 @@ def local_rotations_from_arm_angles(
     Returns
     -------
     ndarray, shape (n_frames, 3, 3, 3)
-        Local rotation matrices of the shoulder, elbow and wrist joints (axis 1).
+        Local rotation matrices of the shoulder, elbow and hand joints (axis 1;
+        the hand joint is `ArmChain.hand_joint`).
 
     Notes
     -----
-    The elbow takes the flexion and the pronation, the wrist the rest: joints
-    between shoulder and elbow or elbow and wrist (twist bones) keep their
-    local rotations, which the angles then include.
+    The elbow takes the flexion and the pronation, the hand joint the rest: joints
+    between shoulder and elbow or elbow and hand joint (twist bones, a wrist
+    joint carrying only forearm twist) keep their local rotations, which the
+    angles then include.
     """
     rig = arm_rig_from_skeleton(motion.skeleton, side) if rig is None else rig
+    rig = resolve_arm_rig(motion, side, rig)
     v = np.asarray(v, dtype=float)
     if v.shape != (motion.n_frames, 7):
         raise ValueError(f"Expected `v` to have shape ({motion.n_frames}, 7), got {v.shape}")
@@ -347,8 +519,8 @@ def local_rotations_from_arm_angles(
     thorax = R[:, c.thorax] @ rig.thorax_local
     segs = segment_rotations_from_arm_angles(v, side)
     out = np.empty((motion.n_frames, 3, 3, 3))
-    path = sk.chain(c.shoulder, c.wrist)
-    targets = {c.shoulder: 0, c.elbow: 1, c.wrist: 2}
+    path = sk.chain(c.shoulder, c.hand_joint)
+    targets = {c.shoulder: 0, c.elbow: 1, c.hand_joint: 2}
     for j in path:
         parent_world = R[:, sk.parents[j]]
         if j in targets:
@@ -371,10 +543,11 @@ def motion_with_arm_angles(
 ) -> Motion:
     """A copy of the take with one arm set to the anatomical angles `v` (n_frames, 7)."""
     rig = arm_rig_from_skeleton(motion.skeleton, side) if rig is None else rig
+    rig = resolve_arm_rig(motion, side, rig)
     local = local_rotations_from_arm_angles(v, motion, side, rig=rig)
     q = motion.quaternions.copy()
     c = rig.chain
-    for k, j in enumerate((c.shoulder, c.elbow, c.wrist)):
+    for k, j in enumerate((c.shoulder, c.elbow, c.hand_joint)):
         q[:, j] = Rotation.from_matrix(local[:, k]).as_quat()
     return motion.replace(quaternions=q)
 
@@ -408,14 +581,17 @@ def arm_model_from_motion(
     gets de Leva's hand length for its height.
     """
     sk = motion.skeleton if isinstance(motion, Motion) else motion
-    rig = arm_rig_from_skeleton(sk, side) if rig is None else rig
+    if isinstance(motion, Motion):
+        rig = resolve_arm_rig(motion, side, rig)
+    elif rig is None:
+        rig = arm_rig_from_skeleton(sk, side)
     if isinstance(motion, Motion):
         traj = arm_trajectory_from_motion(motion[frame], side, rig=rig)
         shoulder, thorax = traj.shoulder[0], traj.thorax[0]
     else:
         shoulder = rest_pose_positions(sk)[0][rig.chain.shoulder]
         thorax = rig.thorax_local
-    stature = standing_height(sk)
+    stature = rig.calibration.height() if rig.calibration is not None else standing_height(sk)
     lengths_dl, masses, com = segment_parameters(stature, mass, sex)
     lengths = rig.lengths.copy()
     if lengths[2] <= 0:

@@ -51,7 +51,7 @@ def _missing(*values: object) -> bool:
 
 
 def _body(chk: Checker, value: object, base: Path) -> tuple[BodySpec | None, str | None]:
-    keys = ("skeleton", "frame", "stature", "mass", "sex", "arm")
+    keys = ("skeleton", "frame", "rig", "stature", "mass", "sex", "arm")
     d = chk.mapping(value, "body", keys, expected="a mapping (skeleton or stature, mass, sex)")
     if d is None:
         return None, None
@@ -66,12 +66,15 @@ def _body(chk: Checker, value: object, base: Path) -> tuple[BodySpec | None, str
         sex = chk.choice(d.get("sex", "male"), sex_key, ("male", "female"))
         if _missing(skeleton, frame, mass, sex):
             return None, arm
-        return BodySpec("skeleton", skeleton, frame, None, mass, sex), arm
+        rig = chk.path(d["rig"], "body.rig", base, "a rig mapping file") if "rig" in d else None
+        return BodySpec("skeleton", skeleton, frame, None, mass, sex, rig), arm
     if not any(k in d for k in ("stature", "mass", "sex")):
         chk.error("body", "expected either skeleton (and frame) or stature, mass and sex")
         return None, arm
     if "frame" in d:
         chk.error("body.frame", "only allowed with skeleton")
+    if "rig" in d:
+        chk.error("body.rig", "only allowed with skeleton")
     for k in ("stature", "mass", "sex"):
         if k not in d:
             chk.error(f"body.{k}", "missing (an anthropometric body needs stature, mass, sex)")

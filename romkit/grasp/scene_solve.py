@@ -14,7 +14,7 @@ from scipy.spatial.transform import Rotation
 from romkit.arm.angles import segment_rotations_from_arm_angles
 from romkit.arm.costs import NaturalnessCost
 from romkit.arm.model import ArmModel
-from romkit.arm.take import arm_angles_from_motion, arm_rig_from_skeleton, motion_with_arm_angles
+from romkit.arm.take import arm_angles_from_motion, motion_with_arm_angles, resolve_arm_rig
 from romkit.dofs import ARM_DOF_NAMES
 from romkit.grasp.hand import HandModel
 from romkit.grasp.pipeline import GraspResult, solve_grasp
@@ -76,8 +76,10 @@ def _body(scene: Scene, side: str, motion: Motion | None) -> tuple[ArmModel, flo
                 f"body.frame: expected a frame of {body.skeleton} (0 to {motion.n_frames - 1}), "
                 f"got {body.frame}"
             )
-        arm = ArmModel.from_skeleton(motion, side, body.frame, mass=body.mass, sex=body.sex)
-        return arm, standing_height(motion.skeleton)
+        rig = resolve_arm_rig(motion, side, body.rig)
+        arm = ArmModel.from_skeleton(motion, side, body.frame, mass=body.mass, sex=body.sex, rig=rig)
+        height = rig.calibration.height() if rig.calibration is not None else None
+        return arm, standing_height(motion.skeleton) if height is None else height
     arm = ArmModel.from_anthropometry(
         body.stature, body.mass, body.sex, side, shoulder=body.shoulder(side)
     )
@@ -218,7 +220,7 @@ def grasp_motion(solution: SceneSolution, n_frames: int = REACH_FRAMES) -> Motio
     target = r.angles
     if solution.body_motion is not None:
         base = solution.body_motion[solution.scene.body.frame]
-        rig = arm_rig_from_skeleton(base.skeleton, r.side)
+        rig = resolve_arm_rig(solution.body_motion, r.side, solution.scene.body.rig)
         start = arm_angles_from_motion(base, r.side, rig=rig)[0]
         v = start + s[:, None] * (target - start)
         frames = base[np.zeros(n_frames, dtype=int)]

@@ -101,6 +101,8 @@ class BodySpec(_Spec):
         Body mass, kg (70 by default for a skeleton body).
     sex : {"male", "female"}
         For de Leva's segment parameters ("male" by default for a skeleton body).
+    rig : Path or None
+        Rig mapping file of a skeleton body (docs/rigs.md); arms detected if None.
     """
 
     kind: str
@@ -109,6 +111,7 @@ class BodySpec(_Spec):
     stature: float | None = None
     mass: float = 70.0
     sex: str = "male"
+    rig: Path | None = None
 
     def shoulder(self, side: str) -> np.ndarray:
         """World position of an anthropometric body's shoulder (`anthropometric_shoulder`).

@@ -14,11 +14,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from romkit.arm.take import arm_angles_from_motion, arm_rig_from_motion
+from romkit.arm.take import arm_angles_from_motion, arm_chains_from_motion, arm_rig_from_motion
 from romkit.rom.features import ARM_JOINTS, arm_joint_quaternions, bone_axis
 from romkit.rom.takes import inserted_tpose_frames
-from romkit.skeleton.arms import find_arm
+from romkit.skeleton.calibration import calibration_from_motion
+from romkit.skeleton.kinematics import Pose, forward_kinematics
 from romkit.skeleton.motion import Motion
+from romkit.skeleton.rigfile import load_rig
 
 __all__ = ["TakeSamples", "merge_samples", "samples_from_file", "samples_from_motion"]
 
@@ -62,6 +64,7 @@ def samples_from_motion(
     *,
     drop_tpose: bool = True,
     extra_joints: tuple[str, ...] = (),
+    rig=None,
 ) -> TakeSamples:
     """The samples of one take.
 
@@ -76,8 +79,16 @@ def samples_from_motion(
         Skeleton joints to fit too, by name: their local rotation relative to the
         rest pose, with the bone axis along their first child (see `bone_axis`).
         Their axes are in ``TakeSamples.axes``.
+    rig : RigMapping or path, optional
+        A rig mapping file (docs/rigs.md); by default the arms are detected.
+
+    Notes
+    -----
+    The take's forward kinematics is computed once and shared by the
+    calibration, the rest-twist fit, the angles and the joint rotations.
     """
     name = motion.source or "<motion>"
+    mapping = load_rig(rig)
     notes = []
     dropped = inserted_tpose_frames(motion) if drop_tpose else []
     if dropped:
@@ -85,21 +96,27 @@ def samples_from_motion(
         notes.append(f"{name}: dropped inserted T-pose frame(s) {dropped}")
         used_motion = motion[keep]
     else:
+        keep = slice(None)
         used_motion = motion
+    full = forward_kinematics(motion, end_sites=True)
+    pose = Pose(full.positions[keep], full.rotations[keep], full.end_sites[keep])
+    rest = mapping.rest_frame if mapping is not None else None
+    calibration = calibration_from_motion(motion, rest, pose=full)
+    chains, errors = arm_chains_from_motion(motion, rig=mapping, calibration=calibration)
     angles, joints = [], {k: [] for k in ARM_JOINTS}
     roles: dict[str, dict[str, str | None]] = {}
     used = {}
     for side in sides:
-        try:
-            find_arm(motion.skeleton, side)
-        except ValueError as exc:
-            notes.append(f"{name}: no {side} arm used ({exc})")
+        if side not in chains:
+            notes.append(f"{name}: no {side} arm used ({errors.get(side)})")
             continue
-        rig = arm_rig_from_motion(used_motion, side)
-        angles.append(arm_angles_from_motion(used_motion, side, rig=rig))
-        for k, q in arm_joint_quaternions(used_motion, side, rig=rig).items():
+        arm_rig = arm_rig_from_motion(
+            used_motion, side, chain=chains[side], calibration=calibration, pose=pose
+        )
+        angles.append(arm_angles_from_motion(used_motion, side, rig=arm_rig, pose=pose))
+        for k, q in arm_joint_quaternions(used_motion, side, rig=arm_rig, pose=pose).items():
             joints[k].append(q)
-        roles[side] = rig.chain.names(motion.skeleton)
+        roles[side] = arm_rig.chain.names(motion.skeleton)
         used[side] = used_motion.n_frames
     axes = {}
     for jname in extra_joints:
@@ -133,6 +150,7 @@ def samples_from_file(
     strict: bool = False,
     drop_tpose: bool = True,
     extra_joints: tuple[str, ...] = (),
+    rig=None,
 ) -> TakeSamples:
     """Read a take (BVH or AMC) and gather its samples; runs in a worker process."""
     from romkit.io.reader import read_motion
@@ -140,7 +158,9 @@ def samples_from_file(
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         motion = read_motion(path, strict=strict)
-    samples = samples_from_motion(motion, sides, drop_tpose=drop_tpose, extra_joints=extra_joints)
+    samples = samples_from_motion(
+        motion, sides, drop_tpose=drop_tpose, extra_joints=extra_joints, rig=rig
+    )
     samples.notes[:0] = [f"{path}: {w.message}" for w in caught]
     return samples
 

@@ -20,7 +20,8 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from romkit.arm.angles import mirror_rotations, segment_rotations_from_arm_angles
-from romkit.arm.take import ArmRig, arm_rig_from_motion, arm_trajectory_from_motion
+from romkit.arm.take import ArmRig, arm_trajectory_from_motion, resolve_arm_rig
+from romkit.skeleton.kinematics import Pose
 from romkit.skeleton.model import Skeleton
 from romkit.skeleton.motion import Motion
 
@@ -52,7 +53,7 @@ def _relative(r_up: np.ndarray, r_fo: np.ndarray, r_ha: np.ndarray) -> dict[str,
 
 
 def arm_joint_quaternions(
-    motion: Motion, side: str, *, rig: ArmRig | None = None
+    motion: Motion, side: str, *, rig: ArmRig | None = None, pose: Pose | None = None
 ) -> dict[str, np.ndarray]:
     """Shoulder, elbow and wrist rotations of one arm in every frame.
 
@@ -62,8 +63,8 @@ def arm_joint_quaternions(
         Scalar-last quaternions in side-frame anatomical coordinates (see the
         module notes), keyed by `ARM_JOINTS`.
     """
-    rig = arm_rig_from_motion(motion, side) if rig is None else rig
-    traj = arm_trajectory_from_motion(motion, side, rig=rig)
+    rig = resolve_arm_rig(motion, side, rig, pose=pose)
+    traj = arm_trajectory_from_motion(motion, side, rig=rig, pose=pose)
     rel = np.swapaxes(traj.thorax, -1, -2)[:, None] @ traj.segments  # thorax coords
     side_rel = mirror_rotations(rel, side)
     return _relative(side_rel[:, 0], side_rel[:, 1], side_rel[:, 2])

@@ -46,13 +46,15 @@ def take_stats(
     strict: bool = False,
     grid: tuple[int, int, int] = FIT_GRID,
     joints: tuple[str, ...] = ARM_JOINTS,
+    rig=None,
 ) -> TakeStats:
     """The map step for one file (runs in a worker process).
 
-    `joints` names arm roles (`ARM_JOINTS`) and/or skeleton joints.
+    `joints` names arm roles (`ARM_JOINTS`) and/or skeleton joints; `rig` is a rig
+    mapping (file) for every take (docs/rigs.md).
     """
     extra = tuple(j for j in joints if j not in ARM_JOINTS)
-    s = samples_from_file(path, sides, strict=strict, extra_joints=extra)
+    s = samples_from_file(path, sides, strict=strict, extra_joints=extra, rig=rig)
     stats = {}
     for j in joints:
         q = s.joints.get(j)
@@ -83,6 +85,7 @@ def _map(
     progress: Callable[[TakeStats | None, int], None] | None,
     skip_bad: bool,
     joints: tuple[str, ...],
+    rig=None,
 ) -> tuple[list[TakeStats], list[tuple[str, str]]]:
     done, skipped = [], []
 
@@ -101,11 +104,11 @@ def _map(
 
     if jobs <= 1:
         for p, sd in zip(paths, sides, strict=True):
-            handle(p, lambda p=p, sd=sd: take_stats(p, sd, strict=strict, grid=grid, joints=joints))
+            handle(p, lambda p=p, sd=sd: take_stats(p, sd, strict=strict, grid=grid, joints=joints, rig=rig))
         return done, skipped
     with ProcessPoolExecutor(max_workers=jobs) as pool:
         futures = [
-            (p, pool.submit(take_stats, p, sd, strict=strict, grid=grid, joints=joints))
+            (p, pool.submit(take_stats, p, sd, strict=strict, grid=grid, joints=joints, rig=rig))
             for p, sd in zip(paths, sides, strict=True)
         ]
         for p, f in futures:
@@ -128,6 +131,7 @@ def fit_takes(
     joints: Sequence[str] = ARM_JOINTS,
     progress: Callable[[TakeStats | None, int], None] | None = None,
     random_state: int | None = 0,
+    rig=None,
 ) -> FitResult:
     """Fit a ROM model on takes (BVH, or AMC beside its ASF).
 
@@ -159,6 +163,8 @@ def fit_takes(
         local rotation relative to the rest pose; the name must exist in every take).
     progress : callable, optional
         Called as ``progress(take_stats_or_None, 1)`` after each file.
+    rig : RigMapping or path, optional
+        A rig mapping file for every take (docs/rigs.md); arms detected by default.
 
     Raises
     ------
@@ -171,7 +177,9 @@ def fit_takes(
     per_take = [tuple(sd) for sd in sides_per_take] if sides_per_take else [sides] * len(spaths)
     if len(per_take) != len(spaths):
         raise ValueError(f"Expected sides for each of the {len(spaths)} takes, got {len(per_take)}")
-    takes, skipped = _map(spaths, per_take, strict, grid, jobs, progress, skip_bad, tuple(joints))
+    takes, skipped = _map(
+        spaths, per_take, strict, grid, jobs, progress, skip_bad, tuple(joints), rig
+    )
     notes = [n for t in takes for n in t.notes]
     stats: dict[str, SwingTwistStats] = {}
     for t in takes:

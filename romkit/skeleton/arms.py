@@ -13,6 +13,17 @@ humerus), so the chain is found from the rest pose's geometry:
    starts the upper arm is the shoulder (humerus), the one that starts the
    forearm is the elbow, the one at the forearm's end the wrist; a bone before
    the upper arm on the branch is the clavicle.
+4. The hand joint is the joint that moves the hand segment: the deepest joint at
+   the wrist position whose child bone leaves it (CMU BVH: ``LeftFingerBase``,
+   not ``LeftHand``, which carries only forearm twist), skipping twist joints.
+   A *twist joint* is named like one (``Twist``, ``Roll``) or, when a take is
+   given, only ever rotates about its own bone (ASF ``lwrist``). Twist joints
+   inside the forearm (``LeftForeArmRoll``) are part of the forearm: their
+   rotation composes into pronation. Twist bones beside the chain (CC
+   ``*Twist*`` leaf branches) are listed but never used.
+
+The geometry is the rest pose's, or a calibration pose's (see
+`romkit.skeleton.calibration`) for rigs whose rest pose is bone-aligned.
 
 Names serve only as hints: to tell left from right (``Left``, ``L_``, ``l`` in
 ASF ``lhumerus``; otherwise the +X side is taken as left, BVH characters facing
@@ -22,17 +33,19 @@ ASF ``lhumerus``; otherwise the +X side is taken as left, BVH characters facing
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from romkit.skeleton.kinematics import rest_pose_positions, up_axis
 from romkit.skeleton.model import Skeleton
+from romkit.skeleton.motion import Motion
 
 __all__ = ["ArmChain", "find_arm", "find_arms"]
 
 _LEFT = re.compile(r"(^|[^a-z])(left|l(?=[_\-. ]|[A-Z]|humerus|clavicle|radius|wrist|hand))", re.I)
 _WRIST = re.compile(r"(hand|wrist)$", re.I)
+_TWIST = re.compile(r"(twist|roll)", re.I)
 _RIGHT = re.compile(
     r"(^|[^a-z])(right|r(?=[_\-. ]|[A-Z]|humerus|clavicle|radius|wrist|hand))", re.I
 )
@@ -55,6 +68,12 @@ class ArmChain:
         A joint at the end of the hand segment (a finger base), if any.
     hand_end_site : int or None
         Index of the End Site ending the hand, when no joint does.
+    hand : int or None
+        The joint whose rotation moves the hand segment (the wrist's rotation);
+        `wrist` when None.
+    twists : tuple of int
+        Twist joints: inside the chain (their rotation is part of the angles) or
+        beside it (leaf twist bones, unused).
     """
 
     side: str
@@ -65,11 +84,19 @@ class ArmChain:
     thorax: int
     hand_end: int | None = None
     hand_end_site: int | None = None
+    hand: int | None = None
+    twists: tuple[int, ...] = ()
+
+    @property
+    def hand_joint(self) -> int:
+        """The joint whose rotation is the hand's (`hand`, else `wrist`)."""
+        return self.wrist if self.hand is None else self.hand
 
     def names(self, skeleton: Skeleton) -> dict[str, str | None]:
         """Role -> joint name."""
         roles = {"thorax": self.thorax, "clavicle": self.clavicle, "shoulder": self.shoulder}
-        roles |= {"elbow": self.elbow, "wrist": self.wrist, "hand_end": self.hand_end}
+        roles |= {"elbow": self.elbow, "wrist": self.wrist, "hand": self.hand_joint}
+        roles |= {"hand_end": self.hand_end}
         return {k: (None if v is None else skeleton.names[v]) for k, v in roles.items()}
 
 
@@ -85,9 +112,16 @@ def _side_of(name: str) -> str | None:
 class _Geometry:
     """Rest-pose points of joints and End Sites, with the tree's children lists."""
 
-    def __init__(self, skeleton: Skeleton) -> None:
+    def __init__(
+        self,
+        skeleton: Skeleton,
+        points: tuple[np.ndarray, np.ndarray] | None = None,
+        motion: Motion | None = None,
+    ) -> None:
         self.sk = skeleton
-        joints, es = rest_pose_positions(skeleton)
+        self.motion = motion
+        self._twist: dict[int, bool] = {}
+        joints, es = rest_pose_positions(skeleton) if points is None else points
         self.joints = joints
         self.es = es
         n = skeleton.n_joints
@@ -102,6 +136,23 @@ class _Geometry:
         self.up = up_axis(pts)
         self.height = float(np.ptp(pts, axis=0).max()) or 1.0
         self.low = float(pts[:, self.up].min())
+
+    def is_twist(self, j: int, child: int | None) -> bool:
+        """Whether joint `j` is a twist joint (by name, or by only rotating about its bone)."""
+        if _TWIST.search(self.sk.names[j].split(":")[-1]):
+            return True
+        if self.motion is None or child is None or self.motion.n_frames < 2:
+            return False
+        if j not in self._twist:
+            from scipy.spatial.transform import Rotation
+
+            bone = self.sk.offsets[child]
+            bone = bone / (np.linalg.norm(bone) or 1.0)
+            rot = Rotation.from_quat(self.motion.joint_quaternions(j))
+            moved = np.linalg.norm(rot.apply(bone) - bone, axis=-1).max()
+            turned = rot.magnitude().max()
+            self._twist[j] = bool(turned > 1e-3 and moved < 1e-6)
+        return self._twist[j]
 
     def farthest_path(self, start: int) -> tuple[list[int], int | None]:
         """Joint path from `start` to its farthest descendant point, and the End Site ending it."""
@@ -151,12 +202,30 @@ class _Geometry:
         return out
 
 
+def _merge_twists(g: _Geometry, bones: list, thorax: int) -> tuple[list, list[int]]:
+    """Join bones split by a twist joint inside a segment (a roll joint on the bone's line)."""
+    out, inside = [bones[0]], []
+    for b in bones[1:]:
+        s, e, length = out[-1]
+        named_wrist = e is not None and _WRIST.search(g.sk.names[e].split(":")[-1])
+        if s != thorax and e is not None and not named_wrist and b[0] == e and g.is_twist(e, b[1]):
+            d0 = g.joints[e] - g.joints[s]
+            d1 = (g.joints[b[1]] if b[1] is not None else g.joints[e]) - g.joints[e]
+            cos = float(d0 @ d1) / (np.linalg.norm(d0) * np.linalg.norm(d1) or 1.0)
+            if cos > np.cos(np.radians(10.0)):
+                out[-1] = (s, b[1], length + b[2])
+                inside.append(e)
+                continue
+        out.append(b)
+    return out, inside
+
+
 def _arm_from_branch(
     g: _Geometry, thorax: int, start: int, side: str
 ) -> tuple[ArmChain | None, str]:
     path, end_site = g.farthest_path(start)
     # Include the thorax -> branch-start bone so a clavicle starting at the thorax is seen.
-    bones = g.bones([thorax, *path], end_site)
+    bones, inside = _merge_twists(g, g.bones([thorax, *path], end_site), thorax)
     valid = []
     for i in range(len(bones) - 1):
         (s, _, l_up), (_, w, l_fore) = bones[i], bones[i + 1]
@@ -174,14 +243,35 @@ def _arm_from_branch(
     clavicle = None
     if best >= 1 and bones[best - 1][0] != thorax:
         clavicle = bones[best - 1][0]
-    after = bones[best + 2] if best + 2 < len(bones) else None
+    twists = [j for j in inside if j in path[path.index(shoulder) :]]
+    rest = bones[best + 2 :]
+    # The hand joint: the start of the first bone past the wrist that is not a
+    # twist bone along the forearm (ASF lwrist carries only the forearm's twist).
+    while len(rest) > 1 and rest[0][1] is not None and g.is_twist(rest[0][0], rest[0][1]):
+        twists.append(rest[0][0])
+        rest = rest[1:]
+    after = rest[0] if rest else None
+    hand = after[0] if after is not None else None
     hand_end = after[1] if after is not None else None
     hand_es = end_site if after is not None and after[1] is None else None
-    return ArmChain(side, shoulder, elbow, wrist, clavicle, thorax, hand_end, hand_es), ""
+    stop = hand if hand is not None else wrist
+    on_chain = set(g.sk.chain(shoulder, stop))
+    for j in range(g.sk.n_joints):
+        p = int(g.sk.parents[j])
+        if p in on_chain and j not in on_chain and j not in twists and p != stop:
+            if _TWIST.search(g.sk.names[j].split(":")[-1]):
+                twists.append(j)
+    arm = ArmChain(side, shoulder, elbow, wrist, clavicle, thorax, hand_end, hand_es, hand)
+    return replace(arm, twists=tuple(twists)), ""
 
 
-def _candidates(skeleton: Skeleton, root: int | None) -> list[ArmChain]:
-    g = _Geometry(skeleton)
+def _candidates(
+    skeleton: Skeleton,
+    root: int | None,
+    points: tuple[np.ndarray, np.ndarray] | None = None,
+    motion: Motion | None = None,
+) -> list[ArmChain]:
+    g = _Geometry(skeleton, points, motion)
     roots = [root] if root is not None else [int(r) for r in skeleton.roots]
     found: list[ArmChain] = []
     for r in roots:
@@ -208,10 +298,32 @@ def _candidates(skeleton: Skeleton, root: int | None) -> list[ArmChain]:
     return found
 
 
-def find_arms(skeleton: Skeleton, *, root: str | int | None = None) -> list[ArmChain]:
-    """Every arm chain detected in the skeleton (empty if it has none)."""
+def _points(calibration) -> tuple[np.ndarray, np.ndarray] | None:
+    return None if calibration is None else (calibration.positions, calibration.end_sites)
+
+
+def find_arms(
+    skeleton: Skeleton,
+    *,
+    root: str | int | None = None,
+    calibration=None,
+    motion: Motion | None = None,
+) -> list[ArmChain]:
+    """Every arm chain detected in the skeleton (empty if it has none).
+
+    Parameters
+    ----------
+    skeleton : Skeleton
+    root : str or int, optional
+        Restrict the search to one tree of a forest.
+    calibration : Calibration, optional
+        Pose whose geometry is used instead of the rest pose (see
+        `romkit.skeleton.calibration`).
+    motion : Motion, optional
+        A take of the skeleton, to recognise twist joints by their motion.
+    """
     r = None if root is None else skeleton.index(root)
-    return _candidates(skeleton, r)
+    return _candidates(skeleton, r, _points(calibration), motion)
 
 
 def find_arm(
@@ -220,6 +332,8 @@ def find_arm(
     *,
     mapping: dict[str, str] | None = None,
     root: str | int | None = None,
+    calibration=None,
+    motion: Motion | None = None,
 ) -> ArmChain:
     """The arm chain of one side.
 
@@ -229,10 +343,15 @@ def find_arm(
     side : {"left", "right"}
     mapping : dict, optional
         Explicit joint names for the roles ``"shoulder"``, ``"elbow"``,
-        ``"wrist"`` (required) and ``"clavicle"``, ``"thorax"``, ``"hand_end"``
-        (optional). Skips detection.
+        ``"wrist"`` (required) and ``"clavicle"``, ``"thorax"``, ``"hand"``,
+        ``"hand_end"``, ``"twists"`` (optional; ``"twists"`` a list). Skips
+        detection.
     root : str or int, optional
         Restrict the search to one tree of a forest.
+    calibration : Calibration, optional
+        Pose whose geometry is used instead of the rest pose.
+    motion : Motion, optional
+        A take of the skeleton, to recognise twist joints by their motion.
 
     Returns
     -------
@@ -242,18 +361,23 @@ def find_arm(
     ------
     ValueError
         If no arm is found on that side, or several are (the message lists the
-        candidates and how to choose with `mapping` or `root`).
+        candidates and how to choose with `mapping` or `root`), or a mapping names
+        a joint the skeleton lacks or that cannot play its role.
     """
     if side not in ("left", "right"):
         raise ValueError(f"Expected `side` to be 'left' or 'right', got {side!r}")
     if mapping is not None:
-        return _from_mapping(skeleton, side, mapping)
-    arms = [a for a in find_arms(skeleton, root=root) if a.side == side]
+        return _from_mapping(skeleton, side, mapping, _points(calibration), motion)
+    arms = [
+        a
+        for a in find_arms(skeleton, root=root, calibration=calibration, motion=motion)
+        if a.side == side
+    ]
     if not arms:
         raise ValueError(
             f"No {side} arm found in the skeleton ({skeleton.n_joints} joints): no trunk "
-            "branch with an upper arm and forearm of similar length. Give the joints with "
-            "mapping={'shoulder': ..., 'elbow': ..., 'wrist': ...}."
+            "branch with an upper arm and forearm of similar length. Give the joints in a "
+            "rig file (--rig FILE, rig=...; see docs/rigs.md)."
         )
     if len(arms) > 1:
         listed = "; ".join(
@@ -263,30 +387,106 @@ def find_arm(
         )
         raise ValueError(
             f"Ambiguous {side} arm: {len(arms)} candidates ({listed}). Choose one with "
-            "root=... or mapping=..."
+            "root=... or a rig file (--rig FILE, rig=...)."
         )
     return arms[0]
 
 
-def _from_mapping(skeleton: Skeleton, side: str, mapping: dict[str, str]) -> ArmChain:
-    known = {"thorax", "clavicle", "shoulder", "elbow", "wrist", "hand_end"}
-    unknown = set(mapping) - known
+MAPPING_ROLES = ("thorax", "clavicle", "shoulder", "elbow", "wrist", "hand", "hand_end", "twists")
+
+
+def _could_be(skeleton: Skeleton, side: str, role: str, name: str, detected) -> str:
+    """The joints a mapped role could be: the detected one and similar names."""
+    import difflib
+
+    out = []
+    if detected is not None:
+        j = getattr(detected, "hand_joint" if role == "hand" else role, None)
+        if isinstance(j, (int, np.integer)):
+            out.append(skeleton.names[j])
+    sided = [n for n in skeleton.names if _side_of(n) in (side, None)]
+    out += difflib.get_close_matches(str(name), sided, n=4, cutoff=0.4)
+    out = list(dict.fromkeys(out))
+    return f"; it could be {', '.join(repr(n) for n in out)}" if out else ""
+
+
+def _from_mapping(
+    skeleton: Skeleton,
+    side: str,
+    mapping: dict,
+    points: tuple[np.ndarray, np.ndarray] | None = None,
+    motion: Motion | None = None,
+) -> ArmChain:
+    unknown = set(mapping) - set(MAPPING_ROLES)
     if unknown:
-        raise ValueError(f"Expected mapping roles from {sorted(known)}, got {sorted(unknown)}")
-    missing = {"shoulder", "elbow", "wrist"} - set(mapping)
-    if missing:
-        raise ValueError(f"Expected mapping to name {sorted(missing)}")
-    idx = {k: skeleton.index(v) for k, v in mapping.items() if v is not None}
-    chain = skeleton.chain(idx["shoulder"], idx["wrist"])
-    if idx["elbow"] not in chain:
         raise ValueError(
-            f"Expected the elbow {mapping['elbow']!r} between shoulder {mapping['shoulder']!r} "
-            f"and wrist {mapping['wrist']!r}"
+            f"Expected {side} arm roles from {list(MAPPING_ROLES)}, got {sorted(unknown)}"
         )
+    try:
+        detected = [a for a in _candidates(skeleton, None, points, motion) if a.side == side]
+    except ValueError:
+        detected = []
+    det = detected[0] if len(detected) == 1 else None
+    missing = [k for k in ("shoulder", "elbow", "wrist") if not mapping.get(k)]
+    if missing:
+        hints = "; ".join(f"{k}{_could_be(skeleton, side, k, '', det)}" for k in missing)
+        raise ValueError(f"Expected the {side} arm's mapping to name {missing} ({hints})")
+    idx: dict[str, int] = {}
+    for k, v in mapping.items():
+        if v is None or k == "twists":
+            continue
+        if v not in skeleton:
+            raise ValueError(
+                f"{side}.{k}: no joint named {v!r} in the skeleton"
+                f"{_could_be(skeleton, side, k, v, det)}"
+            )
+        idx[k] = skeleton.index(v)
+    twists = []
+    for v in mapping.get("twists") or ():
+        if v not in skeleton:
+            raise ValueError(
+                f"{side}.twists: no joint named {v!r} in the skeleton"
+                f"{_could_be(skeleton, side, 'twists', v, det)}"
+            )
+        twists.append(skeleton.index(v))
+
+    def wrong(role: str, why: str) -> ValueError:
+        return ValueError(
+            f"{side}.{role}: {mapping[role]!r} {why}{_could_be(skeleton, side, role, '', det)}"
+        )
+
+    try:
+        chain = skeleton.chain(idx["shoulder"], idx["wrist"])
+    except ValueError:
+        raise wrong("wrist", f"does not descend from the shoulder {mapping['shoulder']!r}") from None
+    if idx["elbow"] not in chain[1:-1]:
+        raise wrong(
+            "elbow",
+            f"is not between the shoulder {mapping['shoulder']!r} and wrist {mapping['wrist']!r}",
+        )
+    if "hand" in idx and idx["hand"] != idx["wrist"] and idx["wrist"] not in skeleton.ancestors(
+        idx["hand"]
+    ):
+        raise wrong("hand", f"does not descend from the wrist {mapping['wrist']!r}")
+    if "clavicle" in idx and idx["clavicle"] not in skeleton.ancestors(idx["shoulder"]):
+        raise wrong("clavicle", f"is not above the shoulder {mapping['shoulder']!r}")
     first = idx.get("clavicle", idx["shoulder"])
     thorax = idx.get("thorax", int(skeleton.parents[first]))
     if thorax < 0:
-        raise ValueError("Expected the arm to hang from a trunk joint, it starts at a root")
+        raise ValueError(
+            f"{side}: expected the arm to hang from a trunk joint, it starts at a root; "
+            "name the thorax"
+        )
+    if "thorax" in idx and thorax not in skeleton.ancestors(first):
+        raise wrong("thorax", f"is not above the arm's first joint {skeleton.names[first]!r}")
+    hand = idx.get("hand")
+    if det is not None and det.wrist == idx["wrist"] and det.shoulder == idx["shoulder"]:
+        hand = det.hand if hand is None else hand
+        twists = twists or list(det.twists)
+    hand_end = idx.get("hand_end")
+    if hand_end is None and det is not None and det.hand_end is not None:
+        if hand is not None and hand in skeleton.ancestors(det.hand_end):
+            hand_end = det.hand_end
     return ArmChain(
         side,
         idx["shoulder"],
@@ -294,6 +494,8 @@ def _from_mapping(skeleton: Skeleton, side: str, mapping: dict[str, str]) -> Arm
         idx["wrist"],
         idx.get("clavicle"),
         thorax,
-        idx.get("hand_end"),
+        hand_end,
         None,
+        hand,
+        tuple(twists),
     )

@@ -5,8 +5,9 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from romkit.skeleton.arms import ArmChain, find_arm
-from romkit.skeleton.kinematics import standing_height
+from romkit.skeleton.calibration import calibration_from_motion
 from romkit.skeleton.motion import Motion
+from romkit.skeleton.rigfile import load_rig
 
 __all__ = ["TakeSummary", "format_summary", "summarize_motion"]
 
@@ -28,7 +29,7 @@ class TakeSummary:
     scale : float
         Metres per file unit.
     height : float
-        Standing height of the rest pose in metres.
+        Standing height of the calibration pose in metres.
     arms : dict of str to ArmChain
         Detected arm chains by side (``"left"``, ``"right"``; in a forest,
         ``"left (RootName)"`` per tree).
@@ -50,19 +51,38 @@ class TakeSummary:
     arms: dict[str, ArmChain] = field(default_factory=dict)
     arm_errors: dict[str, str] = field(default_factory=dict)
     warnings: tuple[str, ...] = ()
+    calibration: str = "rest pose"
 
 
-def summarize_motion(motion: Motion) -> TakeSummary:
-    """Describe a take: sizes, timing, unit, standing height and arm chains."""
+def summarize_motion(motion: Motion, *, rig=None, rest_frame: int | None = None) -> TakeSummary:
+    """Describe a take: sizes, timing, unit, standing height, calibration and arm chains.
+
+    Parameters
+    ----------
+    motion : Motion
+    rig : RigMapping or path, optional
+        A rig mapping file (docs/rigs.md); by default the arms are detected.
+    rest_frame : int, optional
+        The calibration frame (wins over the rig file's).
+    """
     sk = motion.skeleton
+    mapping = load_rig(rig)
+    if rest_frame is None and mapping is not None:
+        rest_frame = mapping.rest_frame
+    cal = calibration_from_motion(motion, rest_frame)
     arms, errors = {}, {}
     roots = [int(r) for r in sk.roots]
     for root in roots:
         suffix = f" ({sk.names[root]})" if len(roots) > 1 else ""
         for side in ("left", "right"):
+            roles = mapping.side(side) if mapping is not None else None
             try:
-                arms[side + suffix] = find_arm(sk, side, root=root)
+                arms[side + suffix] = find_arm(
+                    sk, side, mapping=roles, root=root, calibration=cal, motion=motion
+                )
             except ValueError as exc:
+                if roles is not None:
+                    raise ValueError(f"{mapping.where()}: {exc}") from None
                 errors[side + suffix] = str(exc)
     return TakeSummary(
         source=motion.source,
@@ -74,10 +94,11 @@ def summarize_motion(motion: Motion) -> TakeSummary:
         duration=motion.duration,
         unit=motion.unit,
         scale=motion.scale,
-        height=standing_height(sk),
+        height=cal.height(),
         arms=arms,
         arm_errors=errors,
         warnings=motion.warnings,
+        calibration=cal.describe(),
     )
 
 
@@ -93,6 +114,7 @@ def format_summary(summary: TakeSummary, skeleton_names: tuple[str, ...]) -> str
     lines.append(
         f"  unit        {s.unit} (1 unit = {s.scale:.6g} m); standing height {s.height:.3f} m"
     )
+    lines.append(f"  calibration {s.calibration}")
     for side in sorted(set(s.arms) | set(s.arm_errors), key=lambda k: (k.split()[1:], k)):
         if side in s.arms:
             a = s.arms[side]
@@ -102,8 +124,11 @@ def format_summary(summary: TakeSummary, skeleton_names: tuple[str, ...]) -> str
                 ("shoulder", a.shoulder),
                 ("elbow", a.elbow),
                 ("wrist", a.wrist),
+                ("hand joint", a.hand_joint),
             ]
             desc = ", ".join(f"{k} {skeleton_names[v]!r}" for k, v in roles if v is not None)
+            twists = ", ".join(repr(skeleton_names[t]) for t in a.twists)
+            desc += f", twist joints {twists}" if twists else ", twist joints none"
         else:
             desc = "not found: " + s.arm_errors.get(side, "")
         label = side.replace(" ", " arm ", 1) if " " in side else side + " arm"

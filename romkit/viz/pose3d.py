@@ -308,7 +308,7 @@ def _camera(pl, scene: PoseScene, view) -> None:
 
 
 def pose_scene_from_motion(
-    motion, frame: int, side: str = "right", *, skeleton: bool = True
+    motion, frame: int, side: str = "right", *, skeleton: bool = True, rig=None
 ) -> PoseScene:
     """A `PoseScene` of one frame of a take.
 
@@ -326,16 +326,17 @@ def pose_scene_from_motion(
     PoseScene
         With the arm's swivel circle through the elbow.
     """
-    from romkit.arm.take import arm_trajectory_from_motion
-    from romkit.skeleton import find_arm, forward_kinematics
+    from romkit.arm.take import arm_trajectory_from_motion, resolve_arm_rig
+    from romkit.skeleton import forward_kinematics
 
     n = motion.n_frames
     if not -n <= frame < n:
         raise IndexError(f"Frame {frame} out of range for a take of {n} frames")
     frame = frame % n
     pose = forward_kinematics(motion, end_sites=True)
-    chain = find_arm(motion.skeleton, side)
-    traj = arm_trajectory_from_motion(motion, side, pose=pose)
+    arm_rig = resolve_arm_rig(motion, side, rig, pose=pose)
+    chain = arm_rig.chain
+    traj = arm_trajectory_from_motion(motion, side, rig=arm_rig, pose=pose)
     lines = None
     if skeleton:
         sk = motion.skeleton
