@@ -45,6 +45,7 @@ def build_parser() -> argparse.ArgumentParser:
     info.add_argument(
         "--strict", action="store_true", help="treat a frame-count mismatch as an error"
     )
+    _add_rig_args(info)
     info.set_defaults(func=_cmd_info)
 
     score = sub.add_parser(
@@ -62,6 +63,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--side", choices=["left", "right", "both"], default="both", help="which arm (both)"
     )
     score.add_argument("-o", "--output", metavar="CSV", help="write per-frame scores here")
+    _add_rig_args(score)
     score.add_argument(
         "--preset",
         choices=["marler2009", "seed"],
@@ -149,6 +151,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="samples per angle for the limit fit (3000; 0 for all)",
     )
     fit.add_argument("--quiet", action="store_true", help="no progress bar")
+    _add_rig_args(fit)
     fit.set_defaults(func=_cmd_fit)
 
     grasp = sub.add_parser(
@@ -198,8 +201,35 @@ def build_parser() -> argparse.ArgumentParser:
     )
     ptake.add_argument("--side", choices=["left", "right"], default="right")
     ptake.add_argument("-o", "--output", required=True, metavar="PNG")
+    _add_rig_args(ptake)
     ptake.set_defaults(func=_cmd_plot_take)
     return parser
+
+
+def _add_rig_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--rig",
+        metavar="FILE",
+        help="rig mapping file (YAML: joints per arm role; see docs/rigs.md)",
+    )
+    p.add_argument(
+        "--rest-frame",
+        type=int,
+        metavar="N",
+        help="calibration frame (T/A-pose) for the arm geometry; wins over the rig file's",
+    )
+
+
+def _rig(args: argparse.Namespace):
+    """The rig mapping of --rig / --rest-frame, or None."""
+    import dataclasses
+
+    from romkit.skeleton.rigfile import RigMapping, load_rig
+
+    mapping = load_rig(args.rig) if args.rig else None
+    if args.rest_frame is not None:
+        mapping = dataclasses.replace(mapping or RigMapping(), rest_frame=args.rest_frame)
+    return mapping
 
 
 def _cmd_info(args: argparse.Namespace) -> int:
@@ -207,6 +237,11 @@ def _cmd_info(args: argparse.Namespace) -> int:
     from romkit.skeleton.summary import format_summary, summarize_motion
 
     status = 0
+    try:
+        rig = _rig(args)
+    except (OSError, ValueError) as exc:
+        print(f"romkit info: error: {exc}", file=sys.stderr)
+        return 1
     for i, path in enumerate(args.files):
         if i:
             print()
@@ -218,7 +253,13 @@ def _cmd_info(args: argparse.Namespace) -> int:
             print(f"romkit info: error: {exc}", file=sys.stderr)
             status = 1
             continue
-        print(format_summary(summarize_motion(motion), motion.skeleton.names))
+        try:
+            summary = summarize_motion(motion, rig=rig)
+        except ValueError as exc:
+            print(f"romkit info: error: {path}: {exc}", file=sys.stderr)
+            status = 1
+            continue
+        print(format_summary(summary, motion.skeleton.names))
     return status
 
 
@@ -232,6 +273,7 @@ def _cmd_score(args: argparse.Namespace) -> int:
             warnings.simplefilter("ignore")
             motion = read_motion(args.take)
         sides = ["left", "right"] if args.side == "both" else [args.side]
+        rig = _rig(args)
         limits = limits_from_reference(args.limits)
         density = None
         if not args.no_density:
@@ -239,7 +281,7 @@ def _cmd_score(args: argparse.Namespace) -> int:
 
             density = RomModel.load(args.rom) if args.rom else RomModel.default()
         scores = [
-            score_motion(motion, s, limits=limits, preset=args.preset, density=density)
+            score_motion(motion, s, limits=limits, preset=args.preset, density=density, rig=rig)
             for s in sides
         ]
         if args.output:
@@ -306,7 +348,7 @@ def _cmd_fit(args: argparse.Namespace) -> int:
                 args.takes, sides=sides, strict=args.strict, skip_bad=args.skip_bad,
                 jobs=args.jobs, limits=not args.no_limits,
                 limit_samples=args.limit_samples or None,
-                joints=tuple(args.joints), progress=progress,
+                joints=tuple(args.joints), progress=progress, rig=_rig(args),
             )  # fmt: skip
         bar.close()
         result.model.save(args.output)
@@ -394,7 +436,7 @@ def _cmd_plot_take(args: argparse.Namespace) -> int:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             motion = read_motion(args.take)
-        return write_take_render(motion, args.frame, args.output, args.side)
+        return write_take_render(motion, args.frame, args.output, args.side, rig=_rig(args))
 
     return _plot(args, make)
 

@@ -148,7 +148,7 @@ def test_ik_reconstructs_recorded_elbow_on_real_takes(rel, side):
     res = solve_ik(arm, WristPose(hand, wrist), phi)
     assert res.reachable.all()
     err = np.linalg.norm(res.elbow - elbow, axis=-1)
-    assert err.max() < 1e-9
+    assert err.max() < 1e-8  # metres; rounding near the straight arm of the T-pose
     # IK's angles reproduce the recorded hand orientation exactly.
     fk = arm.forward(res.angles)
     np.testing.assert_allclose(fk.hand_rotation, hand, atol=1e-9)

@@ -72,7 +72,7 @@ def test_two_roots_is_ambiguous_until_a_root_is_chosen():
 def test_no_arms_is_a_clear_error():
     sk = read_bvh(shared("fixtures/rotation_first_root.bvh")).skeleton
     assert find_arms(sk) == []
-    with pytest.raises(ValueError, match=r"No left arm found.*mapping="):
+    with pytest.raises(ValueError, match=r"No left arm found.*rig file"):
         find_arm(sk, "left")
     with pytest.raises(ValueError, match="'left' or 'right'"):
         find_arm(sk, "up")
@@ -83,8 +83,10 @@ def test_explicit_mapping_wins_and_is_checked():
     a = find_arm(
         sk, "left", mapping={"shoulder": "LeftArm", "elbow": "LeftForeArm", "wrist": "LeftHand"}
     )
-    assert (a.clavicle, sk.names[a.thorax]) == (None, "LeftShoulder")
-    with pytest.raises(ValueError, match="between shoulder"):
+    # Roles left out are taken from detection when the mapped arm is the detected one.
+    assert (sk.names[a.clavicle], sk.names[a.thorax]) == ("LeftShoulder", "Spine1")
+    assert sk.names[a.hand_joint] == "LeftFingerBase"
+    with pytest.raises(ValueError, match="between the shoulder"):
         find_arm(
             sk,
             "left",

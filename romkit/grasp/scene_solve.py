@@ -77,7 +77,9 @@ def _body(scene: Scene, side: str, motion: Motion | None) -> tuple[ArmModel, flo
                 f"got {body.frame}"
             )
         rig = resolve_arm_rig(motion, side, body.rig)
-        arm = ArmModel.from_skeleton(motion, side, body.frame, mass=body.mass, sex=body.sex, rig=rig)
+        arm = ArmModel.from_skeleton(
+            motion, side, body.frame, mass=body.mass, sex=body.sex, rig=rig
+        )
         height = rig.calibration.height() if rig.calibration is not None else None
         return arm, standing_height(motion.skeleton) if height is None else height
     arm = ArmModel.from_anthropometry(

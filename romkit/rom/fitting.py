@@ -104,7 +104,12 @@ def _map(
 
     if jobs <= 1:
         for p, sd in zip(paths, sides, strict=True):
-            handle(p, lambda p=p, sd=sd: take_stats(p, sd, strict=strict, grid=grid, joints=joints, rig=rig))
+            handle(
+                p,
+                lambda p=p, sd=sd: take_stats(
+                    p, sd, strict=strict, grid=grid, joints=joints, rig=rig
+                ),
+            )
         return done, skipped
     with ProcessPoolExecutor(max_workers=jobs) as pool:
         futures = [

@@ -458,18 +458,27 @@ def _from_mapping(
     try:
         chain = skeleton.chain(idx["shoulder"], idx["wrist"])
     except ValueError:
-        raise wrong("wrist", f"does not descend from the shoulder {mapping['shoulder']!r}") from None
+        raise wrong(
+            "wrist", f"does not descend from the shoulder {mapping['shoulder']!r}"
+        ) from None
     if idx["elbow"] not in chain[1:-1]:
         raise wrong(
             "elbow",
             f"is not between the shoulder {mapping['shoulder']!r} and wrist {mapping['wrist']!r}",
         )
-    if "hand" in idx and idx["hand"] != idx["wrist"] and idx["wrist"] not in skeleton.ancestors(
-        idx["hand"]
+    if (
+        "hand" in idx
+        and idx["hand"] != idx["wrist"]
+        and idx["wrist"] not in skeleton.ancestors(idx["hand"])
     ):
         raise wrong("hand", f"does not descend from the wrist {mapping['wrist']!r}")
     if "clavicle" in idx and idx["clavicle"] not in skeleton.ancestors(idx["shoulder"]):
         raise wrong("clavicle", f"is not above the shoulder {mapping['shoulder']!r}")
+    same = det is not None and det.wrist == idx["wrist"] and det.shoulder == idx["shoulder"]
+    if same and "clavicle" not in idx and det.clavicle is not None:
+        idx["clavicle"] = det.clavicle
+    if same and "thorax" not in idx:
+        idx["thorax"] = det.thorax
     first = idx.get("clavicle", idx["shoulder"])
     thorax = idx.get("thorax", int(skeleton.parents[first]))
     if thorax < 0:
@@ -480,7 +489,7 @@ def _from_mapping(
     if "thorax" in idx and thorax not in skeleton.ancestors(first):
         raise wrong("thorax", f"is not above the arm's first joint {skeleton.names[first]!r}")
     hand = idx.get("hand")
-    if det is not None and det.wrist == idx["wrist"] and det.shoulder == idx["shoulder"]:
+    if same:
         hand = det.hand if hand is None else hand
         twists = twists or list(det.twists)
     hand_end = idx.get("hand_end")

@@ -79,14 +79,16 @@ def write_limits_plot(model, path: str | os.PathLike, takes=None) -> Path:
         plt.close(fig)
 
 
-def write_take_render(motion, frame: int, path: str | os.PathLike, side: str = "right") -> Path:
-    """One frame of a take: skeleton and arm, as PNG."""
+def write_take_render(
+    motion, frame: int, path: str | os.PathLike, side: str = "right", *, rig=None
+) -> Path:
+    """One frame of a take: skeleton and arm, as PNG (`rig`: a rig mapping, docs/rigs.md)."""
     from romkit.viz.pose3d import plot_pose, pose_scene_from_motion
     from romkit.viz.render import save_png
 
     if not -motion.n_frames <= frame < motion.n_frames:
         raise ValueError(f"--frame: expected a frame below {motion.n_frames}, got {frame}")
-    plotter = plot_pose(pose_scene_from_motion(motion, frame, side))
+    plotter = plot_pose(pose_scene_from_motion(motion, frame, side, rig=rig))
     try:
         return save_png(plotter, path)
     finally:

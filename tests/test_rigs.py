@@ -1,0 +1,178 @@
+"""The arm measured right on every real rig: hand joint, calibration pose, rig files."""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+from conftest import shared
+
+from romkit.arm.swivel_predict import recorded_swivel
+from romkit.arm.take import arm_angles_from_motion, arm_rig_from_motion
+from romkit.cli import main
+from romkit.io.reader import read_motion
+from romkit.skeleton.calibration import calibration_from_motion, is_bone_aligned
+from romkit.skeleton.kinematics import rest_pose_positions
+
+DEG = np.pi / 180
+CC = "iclone/001_01.bvh"
+CC_RIG = """\
+left: {shoulder: CC_Base_L_Upperarm, elbow: CC_Base_L_Forearm, wrist: CC_Base_L_Hand}
+right: {shoulder: CC_Base_R_Upperarm, elbow: CC_Base_R_Forearm, wrist: CC_Base_R_Hand}
+"""
+ARM_FILES = [
+    "cmu/01_01.bvh",
+    "cmu/01_01.amc",
+    "cmu/11_01.amc",
+    "cmu/12_01_walk.bvh",
+    CC,
+    "optitrack/louise.bvh",
+    "optitrack/milad.bvh",
+    "optitrack/walk.bvh",
+    "mixamo/freebvh_mixamo.bvh",
+    "mixamo/mocapbank.bvh",
+]
+
+
+def _read(rel):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return read_motion(shared(rel))
+
+
+@pytest.fixture(scope="module")
+def three():
+    """Angles (deg) and phi (rad) of CMU 01_01 in its three versions, frames aligned.
+
+    Alignment (../shared/mocap/SOURCES.md): BVH frame 0 is an inserted T-pose, so
+    original frame k is BVH frame k and ASF/AMC frame k - 1; iclone frame i is
+    original frame 2i + 1 (its last frame repeated, so dropped here).
+    """
+    out = {}
+    for rel in ("cmu/01_01.bvh", "cmu/01_01.amc", CC):
+        m = _read(rel)
+        out[rel] = {}
+        for side in ("left", "right"):
+            rig = arm_rig_from_motion(m, side)
+            v = np.degrees(arm_angles_from_motion(m, side, rig=rig))
+            phi = recorded_swivel(m, side, rig=rig).phi
+            out[rel][side] = (v, phi)
+    n = _read(CC).n_frames - 1
+    k = 2 * np.arange(n) + 1  # original frames
+    idx = {"cmu/01_01.bvh": k, "cmu/01_01.amc": k - 1, CC: np.arange(n)}
+    return {
+        rel: {s: (v[idx[rel]], p[idx[rel]]) for s, (v, p) in sides.items()}
+        for rel, sides in out.items()
+    }
+
+
+def _wrap(d):
+    return (d + 180.0) % 360.0 - 180.0
+
+
+@pytest.mark.parametrize("rel", ["cmu/01_01.bvh", "cmu/01_01.amc"])
+def test_cmu_wrists_move(three, rel):
+    for side in ("left", "right"):
+        v = three[rel][side][0]
+        assert v[:, 5].std() > 2.0 and v[:, 6].std() > 2.0, side
+
+
+def test_hand_joint_is_the_one_moving_the_hand():
+    bvh = _read("cmu/01_01.bvh")
+    rig = arm_rig_from_motion(bvh, "right")
+    assert bvh.skeleton.names[rig.chain.hand_joint] == "RightFingerBase"
+    amc = _read("cmu/01_01.amc")
+    rig = arm_rig_from_motion(amc, "right")
+    names = amc.skeleton.names
+    assert (names[rig.chain.wrist], names[rig.chain.hand_joint]) == ("rwrist", "rhand")
+    assert [names[t] for t in rig.chain.twists] == ["rwrist"]  # carries the forearm twist
+    cc = _read(CC)
+    rig = arm_rig_from_motion(cc, "left")
+    twists = {cc.skeleton.names[t] for t in rig.chain.twists}
+    assert twists == {"CC_Base_L_UpperarmTwist01", "CC_Base_L_ForearmTwist01"}  # leaves
+
+
+def test_bone_aligned_rest_pose_uses_a_found_calibration_frame():
+    cc = _read(CC)
+    assert is_bone_aligned(cc.skeleton)
+    assert not is_bone_aligned(_read("cmu/01_01.bvh").skeleton)
+    cal = calibration_from_motion(cc)
+    assert cal.source == "found" and cal.bone_aligned
+    # Independent check of the found frame: both elbows nearly straight.
+    p = cal.positions
+    for s in "LR":
+        parts = ("Upperarm", "Forearm", "Hand")
+        sh, el, wr = (p[cc.skeleton.index(f"CC_Base_{s}_{n}")] for n in parts)
+        u, f = el - sh, wr - el
+        assert np.degrees(np.arccos(u @ f / np.linalg.norm(u) / np.linalg.norm(f))) < 20.0
+    # At zero rotation the hands are above the head; at calibration the body stands.
+    assert 1.4 < cal.height() < 2.0
+
+
+def test_three_rigs_of_cmu_01_01_agree(three):
+    ref = three["cmu/01_01.bvh"]
+    for rel in ("cmu/01_01.amc", CC):
+        for side in ("left", "right"):
+            d = np.median(np.abs(_wrap(three[rel][side][0] - ref[side][0])), axis=0)
+            # v0 of ASF vs BVH: 2.1 deg measured (their rest shoulders differ slightly).
+            assert np.all(d[:4] <= (2.5 if rel == "cmu/01_01.amc" else 2.0)), (rel, side, d)
+            assert np.all(d[5:] <= 8.0), (rel, side, d)
+            if rel == "cmu/01_01.amc":  # the same rig family: pronation agrees too
+                assert d[4] <= 8.0, (rel, side, d)
+    # ASF/AMC and BVH swivel angles agree (phi, radians).
+    for side in ("left", "right"):
+        dphi = np.angle(np.exp(1j * (three["cmu/01_01.amc"][side][1] - ref[side][1])))
+        assert np.median(np.abs(dphi)) <= 3 * DEG
+
+
+def test_thorax_frame_from_both_shoulders_and_the_spine():
+    m = _read("cmu/01_01.bvh")
+    joints, _ = rest_pose_positions(m.skeleton)
+    rig = arm_rig_from_motion(m, "left", fit_twist=False)
+    sh_l, sh_r = joints[m.skeleton.index("LeftArm")], joints[m.skeleton.index("RightArm")]
+    left, spine = sh_l - sh_r, 0.5 * (sh_l + sh_r) - joints[0]
+    t = rig.thorax_local  # rest rotations are the identity: this is the world frame
+    np.testing.assert_allclose(t[:, 1], spine / np.linalg.norm(spine), atol=1e-12)
+    # "left" lies in the plane of the spine and the shoulder line, towards the left shoulder.
+    norm = np.linalg.norm(spine) * np.linalg.norm(left)
+    assert abs(np.cross(spine, left) @ t[:, 0]) < 1e-12 * norm
+    assert t[:, 0] @ left > 0.99 * np.linalg.norm(left)
+    right = arm_rig_from_motion(m, "right", fit_twist=False)
+    np.testing.assert_allclose(right.thorax_local, rig.thorax_local, atol=1e-12)
+
+
+def test_info_works_on_every_arm_file(capsys):
+    assert main(["info", *[str(shared(r)) for r in ARM_FILES]]) == 0
+    out = capsys.readouterr().out
+    assert "not found" not in out
+    assert out.count("hand joint") == 2 * len(ARM_FILES)
+    assert "calibration frame" in out and "T/A-pose found in the take" in out
+
+
+def test_rig_file_on_info_score_fit_and_plot(tmp_path, capsys):
+    rig = tmp_path / "cc.yaml"
+    rig.write_text(CC_RIG)
+    take = str(shared(CC))
+    assert main(["info", take, "--rig", str(rig), "--rest-frame", "465"]) == 0
+    out = capsys.readouterr().out
+    assert "frame 465 (given" in out and "hand joint 'CC_Base_L_Hand'" in out
+    assert main(["score", take, "--rig", str(rig), "--no-density"]) == 0
+    model = tmp_path / "m.npz"
+    args = ["fit", take, "-o", str(model), "--rig", str(rig), "--no-limits", "--quiet"]
+    assert main(args) == 0 and model.is_file()
+    png = tmp_path / "t.png"
+    assert main(["plot", "take", take, "--rig", str(rig), "--frame", "10", "-o", str(png)]) == 0
+    assert png.stat().st_size > 0
+
+
+def test_wrong_joint_name_is_a_clear_error(tmp_path, capsys):
+    rig = tmp_path / "bad.yaml"
+    rig.write_text(CC_RIG.replace("CC_Base_R_Hand", "CC_Base_R_Hnad"))
+    assert main(["info", str(shared(CC)), "--rig", str(rig)]) == 1
+    err = capsys.readouterr().err
+    assert "right.wrist" in err and "'CC_Base_R_Hnad'" in err and "'CC_Base_R_Hand'" in err
+    assert str(rig) in err
+    rig.write_text("left: {shoulder: A}\n")
+    assert main(["score", str(shared(CC)), "--rig", str(rig)]) == 1
+    assert "left: missing role(s) elbow, wrist" in capsys.readouterr().err
