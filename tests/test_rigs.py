@@ -176,3 +176,17 @@ def test_wrong_joint_name_is_a_clear_error(tmp_path, capsys):
     rig.write_text("left: {shoulder: A}\n")
     assert main(["score", str(shared(CC)), "--rig", str(rig)]) == 1
     assert "left: missing role(s) elbow, wrist" in capsys.readouterr().err
+
+
+def test_score_fit_and_plot_work_on_every_arm_file(tmp_path, capsys):
+    files = [str(shared(r)) for r in ARM_FILES]
+    for f in files:
+        assert main(["score", f, "--no-density"]) == 0, f
+    model = tmp_path / "all.npz"
+    assert main(["fit", *files, "-o", str(model), "--no-limits", "--quiet"]) == 0
+    out = capsys.readouterr().out
+    assert "no left arm used" not in out and "no right arm used" not in out
+    for k, f in enumerate(files[1::3]):  # the pictures are slow: every third file
+        png = tmp_path / f"take{k}.png"
+        assert main(["plot", "take", f, "--frame", "1", "-o", str(png)]) == 0, f
+        assert png.stat().st_size > 0
