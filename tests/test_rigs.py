@@ -6,7 +6,7 @@ import warnings
 
 import numpy as np
 import pytest
-from conftest import shared
+from conftest import SAMPLES, shared
 
 from romkit.arm.swivel_predict import recorded_swivel
 from romkit.arm.take import arm_angles_from_motion, arm_rig_from_motion
@@ -190,3 +190,33 @@ def test_score_fit_and_plot_work_on_every_arm_file(tmp_path, capsys):
         png = tmp_path / f"take{k}.png"
         assert main(["plot", "take", f, "--frame", "1", "-o", str(png)]) == 0, f
         assert png.stat().st_size > 0
+
+
+def test_scene_skeleton_body_takes_a_rig_file(tmp_path):
+    from romkit.arm.model import ArmModel
+    from romkit.grasp.scene import load_scene
+    from romkit.grasp.scene_solve import solve_scene
+
+    rig = tmp_path / "reach.yaml"
+    rig.write_text("right: {shoulder: RightArm, elbow: RightForeArm, wrist: RightHand}\n")
+    src = (SAMPLES / "scenes" / "glass_skeleton.yaml").read_text()
+    take = (SAMPLES / "reach.bvh").resolve()
+    text = src.replace("../reach.bvh", str(take)).replace("  frame: 0", f"  frame: 0\n  rig: {rig}")
+    scene_file = tmp_path / "scene.yaml"
+    scene_file.write_text(text)
+    scene = load_scene(scene_file)
+    assert scene.body.rig == rig.resolve()
+    m = _read_abs(take)
+    with_rig = ArmModel.from_skeleton(m, "right", 0, rig=scene.body.rig)
+    detected = ArmModel.from_skeleton(m, "right", 0)
+    np.testing.assert_allclose(with_rig.shoulder, detected.shoulder, atol=1e-12)
+    np.testing.assert_allclose(with_rig.lengths, detected.lengths, atol=1e-12)
+    rig.write_text("right: {shoulder: RightArm, elbow: RightForeArm, wrist: RightHnd}\n")
+    with pytest.raises(ValueError, match=r"right\.wrist: no joint named 'RightHnd'.*'RightHand'"):
+        solve_scene(load_scene(scene_file))
+
+
+def _read_abs(path):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return read_motion(path)

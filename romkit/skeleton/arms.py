@@ -492,10 +492,9 @@ def _from_mapping(
     if same:
         hand = det.hand if hand is None else hand
         twists = twists or list(det.twists)
-    hand_end = idx.get("hand_end")
-    if hand_end is None and det is not None and det.hand_end is not None:
-        if hand is not None and hand in skeleton.ancestors(det.hand_end):
-            hand_end = det.hand_end
+    hand_end, hand_es = idx.get("hand_end"), None
+    if hand_end is None and same and (hand is None or hand == det.hand):
+        hand_end, hand_es = det.hand_end, det.hand_end_site
     return ArmChain(
         side,
         idx["shoulder"],
@@ -504,7 +503,7 @@ def _from_mapping(
         idx.get("clavicle"),
         thorax,
         hand_end,
-        None,
+        hand_es,
         hand,
         tuple(twists),
     )
