@@ -92,7 +92,7 @@ def test_explicit_mapping_wins_and_is_checked():
             "left",
             mapping={"shoulder": "LeftArm", "elbow": "RightForeArm", "wrist": "LeftHand"},
         )
-    with pytest.raises(ValueError, match="left.elbow: no joint named 'LeftElbow'.*'LeftForeArm'"):
+    with pytest.raises(ValueError, match=r"left\.elbow: no joint named 'LeftElbow'.*'LeftForeArm'"):
         find_arm(
             sk, "left", mapping={"shoulder": "LeftArm", "elbow": "LeftElbow", "wrist": "LeftHand"}
         )
