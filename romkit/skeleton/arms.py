@@ -377,7 +377,8 @@ def find_arm(
         raise ValueError(
             f"No {side} arm found in the skeleton ({skeleton.n_joints} joints): no trunk "
             "branch with an upper arm and forearm of similar length. Give the joints in a "
-            "rig file (--rig FILE, rig=...; see docs/rigs.md)."
+            "rig file (--rig FILE, rig=...; see docs/rigs.md), or, if the rest pose has "
+            "its limbs along one axis, a T/A-pose frame (--rest-frame N, rest_frame=...)."
         )
     if len(arms) > 1:
         listed = "; ".join(
