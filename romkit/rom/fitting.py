@@ -62,13 +62,15 @@ def take_stats(
     strict: bool = False,
     grid: tuple[int, int, int] = FIT_GRID,
     joints: tuple[str, ...] = ARM_JOINTS,
+    rig=None,
 ) -> TakeStats:
     """The map step for one file (runs in a worker process).
 
-    `joints` names arm roles (`ARM_JOINTS`) and/or skeleton joints.
+    `joints` names arm roles (`ARM_JOINTS`) and/or skeleton joints; `rig` is a rig
+    mapping (file) for every take (docs/rigs.md).
     """
     extra = tuple(j for j in joints if j not in ARM_JOINTS)
-    s = samples_from_file(path, sides, strict=strict, extra_joints=extra)
+    s = samples_from_file(path, sides, strict=strict, extra_joints=extra, rig=rig)
     stats = {}
     for j in joints:
         q = s.joints.get(j)
@@ -99,6 +101,7 @@ def _map(
     progress: Callable[[TakeStats | None, int], None] | None,
     skip_bad: bool,
     joints: tuple[str, ...],
+    rig=None,
 ) -> tuple[list[TakeStats], list[tuple[str, str]]]:
     done, skipped = [], []
 
@@ -117,10 +120,15 @@ def _map(
 
     if executor is None:
         for p, sd in zip(paths, sides, strict=True):
-            handle(p, lambda p=p, sd=sd: take_stats(p, sd, strict=strict, grid=grid, joints=joints))
+            handle(
+                p,
+                lambda p=p, sd=sd: take_stats(
+                    p, sd, strict=strict, grid=grid, joints=joints, rig=rig
+                ),
+            )
         return done, skipped
     futures = [
-        (p, executor.submit(take_stats, p, sd, strict=strict, grid=grid, joints=joints))
+        (p, executor.submit(take_stats, p, sd, strict=strict, grid=grid, joints=joints, rig=rig))
         for p, sd in zip(paths, sides, strict=True)
     ]
     try:
@@ -226,6 +234,7 @@ def fit_takes(
     progress: Callable[[TakeStats | None, int], None] | None = None,
     stage_progress: Callable[[str, int, int], None] | None = None,
     random_state: int | None = 0,
+    rig=None,
 ) -> FitResult:
     """Fit a ROM model on takes (BVH, or AMC beside its ASF).
 
@@ -266,6 +275,8 @@ def fit_takes(
     stage_progress : callable, optional
         Called as ``stage_progress(stage, done, total)`` in the reduce: ``"densities"``
         after each joint, ``"limits"`` after each angle.
+    rig : RigMapping or path, optional
+        A rig mapping file for every take (docs/rigs.md); arms detected by default.
 
     Raises
     ------
@@ -284,10 +295,10 @@ def fit_takes(
                 spaths, sides=sides, sides_per_take=per_take, strict=strict, skip_bad=skip_bad,
                 executor=pool, limits=limits, limit_samples=limit_samples,
                 limit_params=limit_params, grid=grid, joints=joints, progress=progress,
-                stage_progress=stage_progress, random_state=random_state,
+                stage_progress=stage_progress, random_state=random_state, rig=rig,
             )  # fmt: skip
     takes, skipped = _map(
-        spaths, per_take, strict, grid, executor, progress, skip_bad, tuple(joints)
+        spaths, per_take, strict, grid, executor, progress, skip_bad, tuple(joints), rig
     )
     notes = [n for t in takes for n in t.notes]
     stats: dict[str, SwingTwistStats] = {}

@@ -60,7 +60,9 @@ def write_model_file(
     """
     head = {"format": FORMAT, "version": VERSION, **header}
     text = json_text(head, os.fspath(path))
-    payload: dict[str, Any] = {"__header__": np.frombuffer(text.rstrip().encode("utf-8"), dtype=np.uint8)}
+    payload: dict[str, Any] = {
+        "__header__": np.frombuffer(text.rstrip().encode("utf-8"), dtype=np.uint8)
+    }
     for k, a in arrays.items():
         arr = np.asarray(a)
         if arr.dtype == object:
