@@ -48,6 +48,15 @@ def test_read_write_read(tmp_path, rel):
     out2 = tmp_path / "out2.bvh"
     write_bvh(m2, out2)
     assert out2.read_text() == out.read_text()
+    # Euler channels unwrapped across frames: no step above 180 degrees (CMU 01_01 had
+    # 26 steps of ~360 before), while the rotations above are unchanged.
+    rot = np.array([c.lower().endswith("rotation") for ch in m.skeleton.channels for c in ch])
+    lines = out.read_text().splitlines()
+    k = next(i for i, line in enumerate(lines) if line.startswith("Frame Time"))
+    values = np.loadtxt(lines[k + 1 :], ndmin=2)
+    assert values.shape == (m.n_frames, rot.size)
+    if m.n_frames > 1:
+        assert np.abs(np.diff(values[:, rot], axis=0)).max() <= 180.0
 
 
 def test_write_in_another_unit_and_slice(tmp_path):

@@ -81,13 +81,16 @@ def write_bvh(
 
     Notes
     -----
-    Euler angles are recomputed from the rotations in the canonical ranges of
-    `scipy.spatial.transform.Rotation.as_euler` (first and last angle in
-    (-180, 180], the middle one in [-90, 90]), so they can differ from a source
-    file's angles by full turns or the equivalent alternative triple while the
-    rotations, and so every joint position, are the same. Writing the result
-    again gives the same text. A motion read with a custom `scale` is written in
-    file units of that scale.
+    Euler angles are recomputed from the rotations: the first frame's in the
+    canonical ranges of `scipy.spatial.transform.Rotation.as_euler` (first and
+    last angle in (-180, 180], the middle one in [-90, 90]), the following ones
+    unwrapped across frames (each channel moved by whole turns so that no
+    frame-to-frame step exceeds 180 degrees), so an animation tool
+    interpolating the channels does not spin a joint the long way round. They
+    can differ from a source file's angles by full turns or the equivalent
+    alternative triple while the rotations, and so every joint position, are
+    the same. A motion read with a custom `scale` is written in file units of
+    that scale.
     """
     sk = motion.skeleton
     if unit is None:
@@ -115,6 +118,8 @@ def write_bvh(
             ang = euler_from_quat(motion.joint_quaternions(j), order) if nf else None
         except ValueError as exc:
             raise ValueError(f"joint {sk.names[j]!r}: {exc}") from None
+        if nf:
+            ang = np.unwrap(ang, period=360.0, axis=0)
         trans = motion.translation(j) * inv
         k = 0
         for c in chans:
