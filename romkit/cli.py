@@ -3,13 +3,65 @@
 from __future__ import annotations
 
 import argparse
+import json
+import logging
 import sys
 import warnings
 from collections.abc import Sequence
 
 from romkit import __version__
 
-__all__ = ["build_parser", "main"]
+__all__ = [
+    "EXIT_DATA_ERROR",
+    "EXIT_INTERRUPTED",
+    "EXIT_NO_GRASP",
+    "EXIT_OK",
+    "EXIT_USAGE",
+    "build_parser",
+    "main",
+]
+
+#: Exit statuses of every command (listed in `romkit --help` and docs/cli.md).
+EXIT_OK = 0
+EXIT_DATA_ERROR = 1
+EXIT_USAGE = 2
+EXIT_NO_GRASP = 3
+EXIT_INTERRUPTED = 130
+
+_EPILOG = f"""\
+exit status:
+  {EXIT_OK}    success
+  {EXIT_DATA_ERROR}    bad input or data: a file that cannot be read or parsed, a bad value, a
+       failed write (the error names the file and what was expected; nothing is written)
+  {EXIT_USAGE}    usage error: unknown command or flag, missing argument (argparse)
+  {EXIT_NO_GRASP}    romkit grasp: the scene was solved but no candidate grasp is feasible
+       (result.json says why; no result.bvh)
+  {EXIT_INTERRUPTED}  interrupted (Ctrl-C); 141: output pipe closed (e.g. piped into head)
+
+output: results (reports, "wrote FILE" lines, or with --json one JSON document) go to
+stdout; errors, warnings, notes and log messages to stderr, as "romkit COMMAND: ...".
+-v adds progress messages (-vv: debugging); -q leaves only errors on stderr (no
+warnings, notes or progress bar). Both go after the command (romkit fit -q ...).
+"""
+
+
+def _log_flags() -> argparse.ArgumentParser:
+    common = argparse.ArgumentParser(add_help=False)
+    g = common.add_argument_group("logging")
+    g.add_argument(
+        "-v", "--verbose", action="count", default=0, help="more messages on stderr (-vv: debug)"
+    )
+    g.add_argument(
+        "-q",
+        "--quiet",
+        action="store_true",
+        help="only errors on stderr: no warnings, notes or progress bar (stdout unchanged)",
+    )
+    return common
+
+
+def _json_flag(p: argparse.ArgumentParser, what: str) -> None:
+    p.add_argument("--json", action="store_true", help=f"print {what} as JSON on stdout")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -20,10 +72,18 @@ def build_parser() -> argparse.ArgumentParser:
             "Learn human joint range of motion from motion capture and synthesise natural "
             "arm postures."
         ),
+        epilog=_EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument("--version", action="version", version=f"romkit {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
+    _add_parser = sub.add_parser
+
+    def add_parser(name, **kw):
+        return _add_parser(name, parents=[_log_flags()], **kw)
+
+    sub.add_parser = add_parser  # every command takes -v/-q
 
     info = sub.add_parser(
         "info",
@@ -45,6 +105,7 @@ def build_parser() -> argparse.ArgumentParser:
     info.add_argument(
         "--strict", action="store_true", help="treat a frame-count mismatch as an error"
     )
+    _json_flag(info, "a list with one object per file")
     info.set_defaults(func=_cmd_info)
 
     score = sub.add_parser(
@@ -78,6 +139,11 @@ def build_parser() -> argparse.ArgumentParser:
     )
     score.add_argument(
         "--no-density", action="store_true", help="leave out the learnt-density term"
+    )
+    _json_flag(
+        score,
+        "the summary (observed min/max per angle, reference limits, cost percentiles; "
+        "with --rom the model's learnt limits too)",
     )
     score.set_defaults(func=_cmd_score)
 
@@ -148,7 +214,7 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="N",
         help="samples per angle for the limit fit (3000; 0 for all)",
     )
-    fit.add_argument("--quiet", action="store_true", help="no progress bar")
+    _json_flag(fit, "the report (bandwidths per joint, learnt limits per angle)")
     fit.set_defaults(func=_cmd_fit)
 
     grasp = sub.add_parser(
@@ -178,6 +244,8 @@ def build_parser() -> argparse.ArgumentParser:
     plot = sub.add_parser("plot", help="pictures of ROM models and takes (PNG)")
     psub = plot.add_subparsers(dest="what", metavar="WHAT")
     psub.required = True
+    _add_plot = psub.add_parser
+    psub.add_parser = lambda name, **kw: _add_plot(name, parents=[_log_flags()], **kw)
     prom = psub.add_parser("rom", help="a joint's learnt swing density (or swing-twist volume)")
     prom.add_argument("model", metavar="MODEL.npz")
     prom.add_argument("--joint", default="shoulder", help="joint to show (shoulder)")
@@ -204,26 +272,38 @@ def build_parser() -> argparse.ArgumentParser:
 
 def _cmd_info(args: argparse.Namespace) -> int:
     from romkit.io.reader import read_motion
-    from romkit.skeleton.summary import format_summary, summarize_motion
+    from romkit.skeleton.summary import format_summary, summarize_motion, summary_dict
 
-    status = 0
+    status, rows = EXIT_OK, []
     for i, path in enumerate(args.files):
-        if i:
+        if i and not args.json:
             print()
         try:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")  # kept on the motion and printed below
                 motion = read_motion(path, strict=args.strict, unit=args.unit)
         except (OSError, ValueError) as exc:
-            print(f"romkit info: error: {exc}", file=sys.stderr)
-            status = 1
+            _log.error("%s", exc)
+            rows.append({"source": str(path), "error": str(exc)})
+            status = EXIT_DATA_ERROR
             continue
-        print(format_summary(summarize_motion(motion), motion.skeleton.names))
+        summary = summarize_motion(motion)
+        if args.json:
+            rows.append(summary_dict(summary, motion.skeleton.names))
+        else:
+            print(format_summary(summary, motion.skeleton.names))
+    if args.json:
+        _print_json(rows)
     return status
 
 
 def _cmd_score(args: argparse.Namespace) -> int:
-    from romkit.arm.score import format_score_summary, score_motion, write_scores_csv
+    from romkit.arm.score import (
+        format_score_summary,
+        score_motion,
+        score_summary_dict,
+        write_scores_csv,
+    )
     from romkit.io.reader import read_motion
     from romkit.rom.reference import limits_from_reference
 
@@ -233,11 +313,12 @@ def _cmd_score(args: argparse.Namespace) -> int:
             motion = read_motion(args.take)
         sides = ["left", "right"] if args.side == "both" else [args.side]
         limits = limits_from_reference(args.limits)
-        density = None
-        if not args.no_density:
+        density = model = None
+        if args.rom or not args.no_density:
             from romkit.rom.model import RomModel
 
-            density = RomModel.load(args.rom) if args.rom else RomModel.default()
+            model = RomModel.load(args.rom) if args.rom else RomModel.default()
+            density = None if args.no_density else model
         scores = [
             score_motion(motion, s, limits=limits, preset=args.preset, density=density)
             for s in sides
@@ -245,12 +326,16 @@ def _cmd_score(args: argparse.Namespace) -> int:
         if args.output:
             write_scores_csv(scores, args.output)
     except (OSError, ValueError) as exc:
-        print(f"romkit score: error: {exc}", file=sys.stderr)
-        return 1
-    print(format_score_summary(scores, args.take))
+        _log.error("%s", exc)
+        return EXIT_DATA_ERROR
+    if args.json:
+        learnt = model.limits if args.rom and model is not None else None
+        _print_json(score_summary_dict(scores, args.take, learnt=learnt))
+    else:
+        print(format_score_summary(scores, args.take))
     if args.output:
-        print(f"wrote {args.output}")
-    return 0
+        _wrote(args, args.output)
+    return EXIT_OK
 
 
 def _cmd_synth(args: argparse.Namespace) -> int:
@@ -272,10 +357,10 @@ def _cmd_synth(args: argparse.Namespace) -> int:
             exploration=Exploration(style=args.style),
         )  # fmt: skip
     except (OSError, ValueError) as exc:
-        print(f"romkit synth: error: {exc}", file=sys.stderr)
-        return 1
-    print(f"wrote {bvh} and {truth}")
-    return 0
+        _log.error("%s", exc)
+        return EXIT_DATA_ERROR
+    _wrote(args, bvh, truth)
+    return EXIT_OK
 
 
 def _cmd_fit(args: argparse.Namespace) -> int:
@@ -312,18 +397,21 @@ def _cmd_fit(args: argparse.Namespace) -> int:
         result.model.save(args.output)
     except (OSError, MocapParseError, ValueError) as exc:
         bar.close()
-        print(f"romkit fit: error: {exc}", file=sys.stderr)
-        print("romkit fit: nothing written", file=sys.stderr)
-        return 1
-    for note in result.notes:
-        print(f"note: {note}")
-    for w in caught:
-        print(f"note: {w.message}")
-    for path, err in result.skipped:
-        print(f"skipped: {path}: {err}")
-    print(format_model_report(result.model))
-    print(f"wrote {args.output}")
-    return 0
+        _log.error("%s", exc)
+        _log.error("nothing written")
+        return EXIT_DATA_ERROR
+    for note in [*result.notes, *(str(w.message) for w in caught)]:
+        _log.warning("note: %s", note)
+    if args.json:
+        from romkit.rom.report import model_report_dict
+
+        _print_json(model_report_dict(result.model))
+    else:
+        for path, err in result.skipped:
+            print(f"skipped: {path}: {err}")
+        print(format_model_report(result.model))
+    _wrote(args, args.output)
+    return EXIT_OK
 
 
 def _cmd_grasp(args: argparse.Namespace) -> int:
@@ -347,22 +435,21 @@ def _cmd_grasp(args: argparse.Namespace) -> int:
             if args.plot_cost:
                 paths["cost plot"] = write_grasp_cost_plot(solution, args.plot_cost)
     except (OSError, ValueError) as exc:
-        print(f"romkit grasp: error: {exc}", file=sys.stderr)
-        return 1
+        _log.error("%s", exc)
+        return EXIT_DATA_ERROR
     print(format_solution(solution))
-    for path in paths.values():
-        print(f"wrote {path}")
-    return 0 if solution.success else 2
+    _wrote(args, *paths.values())
+    return EXIT_OK if solution.success else EXIT_NO_GRASP
 
 
 def _plot(args: argparse.Namespace, make) -> int:
     try:
         path = make()
     except (OSError, ValueError, KeyError) as exc:
-        print(f"romkit plot {args.what}: error: {exc}", file=sys.stderr)
-        return 1
-    print(f"wrote {path}")
-    return 0
+        _log.error("%s", exc)
+        return EXIT_DATA_ERROR
+    _wrote(args, path)
+    return EXIT_OK
 
 
 def _cmd_plot_rom(args: argparse.Namespace) -> int:
@@ -382,7 +469,10 @@ def _cmd_plot_limits(args: argparse.Namespace) -> int:
     from romkit.viz.figures import write_limits_plot
 
     return _plot(
-        args, lambda: write_limits_plot(RomModel.load(args.model), args.output, args.takes)
+        args,
+        lambda: write_limits_plot(
+            RomModel.load(args.model), args.output, args.takes, model_path=args.model
+        ),
     )
 
 
@@ -399,15 +489,63 @@ def _cmd_plot_take(args: argparse.Namespace) -> int:
     return _plot(args, make)
 
 
+_log = logging.getLogger("romkit.cli")
+
+
+def _print_json(data) -> None:
+    print(json.dumps(data, indent=2, allow_nan=False))
+
+
+def _wrote(args: argparse.Namespace, *paths) -> None:
+    """Report written files on stdout (with --json: on stderr, at -v)."""
+    for path in paths:
+        if getattr(args, "json", False):
+            _log.info("wrote %s", path)
+        else:
+            print(f"wrote {path}")
+
+
+class _Formatter(logging.Formatter):
+    """``romkit COMMAND: [error: ]message``."""
+
+    def __init__(self, command: str) -> None:
+        super().__init__()
+        self.command = command
+
+    def format(self, record: logging.LogRecord) -> str:
+        kind = "error: " if record.levelno >= logging.ERROR else ""
+        return f"romkit {self.command}: {kind}{record.getMessage()}"
+
+
+def _configure_logging(args: argparse.Namespace) -> None:
+    """Messages of every romkit logger to stderr, prefixed with the command."""
+    verbose, quiet = getattr(args, "verbose", 0), getattr(args, "quiet", False)
+    if quiet:
+        level = logging.ERROR
+    else:
+        level = (logging.WARNING, logging.INFO, logging.DEBUG)[min(verbose, 2)]
+    command = " ".join(x for x in (args.command, getattr(args, "what", None)) if x)
+    handler = logging.StreamHandler(sys.stderr)
+    handler.setFormatter(_Formatter(command))
+    handler.set_name("romkit.cli")
+    root = logging.getLogger("romkit")
+    for old in [h for h in root.handlers if h.get_name() == "romkit.cli"]:
+        root.removeHandler(old)
+    root.addHandler(handler)
+    root.setLevel(level)
+    root.propagate = False
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line; returns the exit status."""
+    """Run the command line; returns the exit status (`EXIT_OK` ...)."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    _configure_logging(args)
     try:
         return int(args.func(args) or 0)
     except KeyboardInterrupt:
         print("romkit: interrupted", file=sys.stderr)
-        return 130
+        return EXIT_INTERRUPTED
     except BrokenPipeError:  # output piped into a program that stopped reading (head)
         import os
 

@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 from conftest import SAMPLES
 
-from romkit.cli import main
+from romkit.cli import EXIT_NO_GRASP, main
 from romkit.grasp import load_scene, solve_scene
+from romkit.grasp.result_motion import RESULT_FPS
 from romkit.io import read_bvh
 from romkit.skeleton import find_arm, forward_kinematics
 
@@ -35,21 +36,46 @@ def test_example_scene_is_solved_and_written(name, tmp_path, capsys):
     assert w["cost"] == pytest.approx(min(costs))
     assert best["hand_penetration_mm"] <= 1.0 and best["hand_complete"]
     # The arm's segment lengths hold and the wrist is where the hand needs it.
+    # result.bvh: metres (read back with the unit detected), one second at 24 fps, the
+    # winning elbow and wrist where result.json says.
     motion = read_bvh(tmp_path / "result.bvh")
-    assert motion.n_frames == 60
+    assert (motion.unit, motion.scale) == ("m", 1.0)
+    assert motion.n_frames == RESULT_FPS == 24 and motion.frame_time == pytest.approx(1 / 24)
     p = forward_kinematics(motion).positions[-1]
-    sk = motion.skeleton
-    if name == "glass_skeleton":
-        arm = find_arm(sk, res["arm"])
-        elbow, wrist = p[arm.elbow], p[arm.wrist]
-    else:
-        elbow, wrist = p[2], p[3]
-    np.testing.assert_allclose(elbow, w["elbow"], atol=1e-6)
-    np.testing.assert_allclose(wrist, w["wrist"], atol=1e-6)
+    arm = find_arm(motion.skeleton, res["arm"])
+    np.testing.assert_allclose(p[arm.elbow], w["elbow"], atol=1e-6)
+    np.testing.assert_allclose(p[arm.wrist], w["wrist"], atol=1e-6)
+    assert res["format"] == "romkit-grasp-result" and res["format_version"] == 1
+
+
+@pytest.mark.parametrize("name", FEASIBLE)
+def test_result_bvh_reads_back_with_info_and_score(name, tmp_path, capsys):
+    """Every result.bvh is a whole body romkit reads: both arms found, scored, and the
+    solved arm's last frame has the winning angles."""
+    assert main(["grasp", str(SCENES / f"{name}.yaml"), "-o", str(tmp_path), "-q"]) == 0
+    res = json.loads((tmp_path / "result.json").read_text())
+    bvh = str(tmp_path / "result.bvh")
+    capsys.readouterr()
+    assert main(["info", bvh, "--json"]) == 0
+    info = json.loads(capsys.readouterr().out)[0]
+    assert set(info["arms"]) == {"left", "right"}
+    assert info["unit"] == "m" and info["frames"] == 24
+    height = load_scene(SCENES / f"{name}.yaml").body.stature or info["standing_height_m"]
+    assert info["standing_height_m"] == pytest.approx(height, rel=0.02)
+    assert main(["score", bvh, "--side", res["arm"], "--json", "--no-density"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    last = summary["arms"][res["arm"]]["observed_deg"]
+    for dof, value in res["winner"]["angles_deg"].items():
+        lo, hi = last[dof]["min"], last[dof]["max"]
+        assert lo - 0.05 <= value <= hi + 0.05, dof
 
 
 def test_out_of_reach_scene_reports_why(tmp_path, capsys):
-    assert main(["grasp", str(SCENES / "out_of_reach.yaml"), "-o", str(tmp_path)]) == 2
+    assert (
+        main(["grasp", str(SCENES / "out_of_reach.yaml"), "-o", str(tmp_path)])
+        == EXIT_NO_GRASP
+        == 3
+    )
     out = capsys.readouterr().out
     assert "no grasp: no feasible candidate out of 25: out of reach" in out
     res = json.loads((tmp_path / "result.json").read_text())

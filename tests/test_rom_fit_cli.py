@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+
 import pytest
 from conftest import SAMPLES, shared
 
@@ -30,8 +32,15 @@ def test_a_bad_file_stops_the_fit_unless_skipped(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "short_frame_line.bvh, line 193" in err and "nothing written" in err
     assert not out.exists()
-    assert main(["fit", *takes, "-o", str(out), "--no-limits", "--skip-bad", "--quiet"]) == 0
+    assert main(["fit", *takes, "-o", str(out), "--no-limits", "--skip-bad"]) == 0
     assert "skipped:" in capsys.readouterr().out
+    assert main(["fit", *takes, "-o", str(out), "--no-limits", "--skip-bad", "--json", "-q"]) == 0
+    cap = capsys.readouterr()
+    assert cap.err == ""  # -q: errors only
+    report = json.loads(cap.out)  # --json: stdout is one JSON document
+    assert report["skipped"][0]["path"].endswith("short_frame_line.bvh")
+    assert report["arm_samples"] == 2 * 1600 and report["limits"] is None
+    assert set(report["joints"]) == {"shoulder", "elbow", "wrist"}
     assert RomModel.load(out).provenance["skipped"][0]["path"].endswith("short_frame_line.bvh")
 
 

@@ -22,6 +22,7 @@ __all__ = [
     "TakeScore",
     "format_score_summary",
     "score_motion",
+    "score_summary_dict",
     "write_scores_csv",
 ]
 
@@ -172,3 +173,52 @@ def format_score_summary(scores: list[TakeScore], source: str | None = None) -> 
         for k, p in s.percentiles().items():
             lines.append(f"      {k:<14} {p[0]:10.4g} {p[1]:10.4g} {p[2]:10.4g}")
     return "\n".join(lines)
+
+
+def _limit_rows(v: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> dict[str, dict]:
+    outside = (v < lower) | (v > upper)
+    share = outside.mean(axis=0) if len(v) else np.zeros(len(ARM_DOF_NAMES))
+    return {
+        n: {
+            "lower": float(np.degrees(lo)),
+            "upper": float(np.degrees(hi)),
+            "share_outside": float(f),
+        }
+        for n, lo, hi, f in zip(ARM_DOF_NAMES, lower, upper, share, strict=True)
+    }
+
+
+def score_summary_dict(scores: list[TakeScore], source: str | None = None, learnt=None) -> dict:
+    """The summary as JSON-able data (`romkit score --json`), angles in degrees.
+
+    Per arm: frames, the observed minimum and maximum of each angle, each angle's
+    reference limits with the share of frames outside them, cost percentiles
+    (5 / 50 / 95), and, with `learnt` (a `LearntLimits`, e.g. ``RomModel.limits``),
+    the learnt limits (posterior medians) with the share of frames outside them.
+    """
+    arms = {}
+    for s in scores:
+        deg = np.degrees(s.angles)
+        observed = {}
+        for k, n in enumerate(ARM_DOF_NAMES):
+            lo, hi = (float(deg[:, k].min()), float(deg[:, k].max())) if len(deg) else (None, None)
+            observed[n] = {"min": lo, "max": hi}
+        arm = {
+            "frames": len(s.times),
+            "observed_deg": observed,
+            "reference_limits": {
+                "source": s.limits.source,
+                "dofs": _limit_rows(s.angles, s.limits.lower, s.limits.upper),
+            },
+            "cost_percentiles": {
+                k: dict(zip(("p5", "p50", "p95"), map(float, p), strict=True))
+                for k, p in s.percentiles().items()
+            },
+        }
+        if learnt is not None:
+            arm["learnt_limits"] = {
+                "source": learnt.source,
+                "dofs": _limit_rows(s.angles, learnt.lower, learnt.upper),
+            }
+        arms[s.side] = arm
+    return {"source": source, "units": {"angle": "deg"}, "arms": arms}

@@ -9,25 +9,24 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
-from romkit.arm.angles import segment_rotations_from_arm_angles
 from romkit.arm.costs import NaturalnessCost
 from romkit.arm.model import ArmModel
-from romkit.arm.take import arm_angles_from_motion, arm_rig_from_skeleton, motion_with_arm_angles
 from romkit.dofs import ARM_DOF_NAMES
 from romkit.grasp.hand import HandModel
 from romkit.grasp.pipeline import GraspResult, solve_grasp
+from romkit.grasp.result_motion import REACH_FRAMES, RESULT_FPS, grasp_motion
 from romkit.grasp.scene import Scene
 from romkit.io.atomic import atomic_write
 from romkit.io.bvh_write import write_bvh
 from romkit.rom.reference import jarm_1995_limits
 from romkit.skeleton.kinematics import standing_height
-from romkit.skeleton.model import Skeleton
 from romkit.skeleton.motion import Motion
 
 __all__ = [
     "REACH_FRAMES",
+    "RESULT_FORMAT_VERSION",
+    "RESULT_FPS",
     "SceneSolution",
     "format_solution",
     "grasp_motion",
@@ -36,8 +35,9 @@ __all__ = [
     "write_results",
 ]
 
-#: Frames of the reach from rest to the grasp in result.bvh (at 60 fps).
-REACH_FRAMES = 60
+#: Version of the result.json layout (docs/scene-format.md, "Results"); bumped when a
+#: key changes meaning or goes away.
+RESULT_FORMAT_VERSION = 1
 
 
 class SceneSolution:
@@ -150,6 +150,8 @@ def result_dict(solution: SceneSolution) -> dict[str, Any]:
     """
     r = solution.best
     out: dict[str, Any] = {
+        "format": "romkit-grasp-result",
+        "format_version": RESULT_FORMAT_VERSION,
         "success": r.success,
         "reason": r.reason,
         "units": {"length": "m", "angle": "deg"},
@@ -190,55 +192,12 @@ def result_dict(solution: SceneSolution) -> dict[str, Any]:
     return out
 
 
-def _arm_skeleton(arm: ArmModel) -> Skeleton:
-    """A minimal body for an anthropometric arm: a thorax root and one hanging arm."""
-    side = "Right" if arm.side == "right" else "Left"
-    l1, l2, l3 = arm.lengths
-    names = ["Thorax", f"{side}Shoulder", f"{side}Elbow", f"{side}Wrist"]
-    # Offsets in the thorax frame (the root turns them by the thorax rotation); the
-    # rest pose, every rotation at identity, is the anatomical zero: the arm hanging.
-    offsets = np.array([arm.shoulder, [0, 0, 0], [0, -l1, 0], [0, -l2, 0]])
-    rot = ("Zrotation", "Xrotation", "Yrotation")
-    pos = ("Xposition", "Yposition", "Zposition")
-    return Skeleton(names, [-1, 0, 1, 2], offsets, [pos + rot, rot, rot, rot], [3], [[0, -l3, 0]])
-
-
-def grasp_motion(solution: SceneSolution, n_frames: int = REACH_FRAMES) -> Motion:
-    """A take reaching from rest to the winning grasp (smoothstep over `n_frames`).
-
-    A skeleton body keeps its frame's pose and moves the solved arm from that frame's
-    angles; an anthropometric body gets a minimal skeleton (thorax and the arm) whose
-    arm moves from hanging. Finger joints are not posed.
-    """
-    r = solution.best
-    if not r.success:
-        raise ValueError(f"No grasp to animate: {r.reason}")
-    s = np.linspace(0.0, 1.0, n_frames)
-    s = s * s * (3 - 2 * s)
-    target = r.angles
-    if solution.body_motion is not None:
-        base = solution.body_motion[solution.scene.body.frame]
-        rig = arm_rig_from_skeleton(base.skeleton, r.side)
-        start = arm_angles_from_motion(base, r.side, rig=rig)[0]
-        v = start + s[:, None] * (target - start)
-        frames = base[np.zeros(n_frames, dtype=int)]
-        return motion_with_arm_angles(frames, r.side, v, rig=rig).replace(frame_time=1 / 60)
-    sk = _arm_skeleton(r.arm)
-    v = s[:, None] * target
-    r_up, r_fo, r_ha = segment_rotations_from_arm_angles(v, r.side)
-    local = [r_up, np.swapaxes(r_up, -1, -2) @ r_fo, np.swapaxes(r_fo, -1, -2) @ r_ha]
-    q = np.zeros((n_frames, 4, 4))
-    q[..., 3] = 1.0
-    thorax = r.arm.thorax
-    q[:, 0] = Rotation.from_matrix(np.broadcast_to(thorax, (n_frames, 3, 3))).as_quat()
-    for k, m in enumerate(local, start=1):
-        q[:, k] = Rotation.from_matrix(m).as_quat()
-    trans = np.broadcast_to(r.arm.shoulder, (n_frames, 1, 3)).copy()
-    return Motion(sk, 1 / 60, q, trans, [0], unit="cm", scale=0.01)
-
-
 def write_results(solution: SceneSolution, directory: str | os.PathLike) -> dict[str, Path]:
-    """Write result.json (always) and result.bvh (when a grasp was found), atomically."""
+    """Write result.json (always) and result.bvh (when a grasp was found), atomically.
+
+    result.bvh is in metres at `RESULT_FPS` (see docs/blender.md), whatever the unit
+    and frame rate of a skeleton body's take.
+    """
     out = Path(directory)
     out.mkdir(parents=True, exist_ok=True)
     paths = {"json": out / "result.json"}
@@ -246,9 +205,7 @@ def write_results(solution: SceneSolution, directory: str | os.PathLike) -> dict
         fh.write(json.dumps(result_dict(solution), indent=2) + "\n")
     if solution.success and solution.scene.output.bvh:
         paths["bvh"] = out / "result.bvh"
-        motion = grasp_motion(solution)
-        unit = "m" if solution.body_motion is None else solution.body_motion.unit
-        write_bvh(motion, paths["bvh"], unit=unit if unit != "custom" else "m")
+        write_bvh(grasp_motion(solution), paths["bvh"], unit="m")
     return paths
 
 
@@ -264,15 +221,18 @@ def format_solution(solution: SceneSolution) -> str:
             state = f"cost {x.cost:.4g}" if x.success else x.reason
             lines.append(f"  ({side} arm: {state})")
     terms = list(r.search.terms)
+    widths = [max(10, len(t)) for t in terms]
     head = "  cand  axis  angle  feasible      phi     cost  " + "  ".join(
-        f"{t[:10]:>10}" for t in terms
+        f"{t:>{w}}" for t, w in zip(terms, widths, strict=True)
     )
     lines.append(head)
     for i in range(r.n_candidates):
         mark = "*" if i == r.best else " "
         ang = np.degrees(r.candidate_angle[i])
         if r.feasible[i]:
-            vals = "  ".join(f"{r.search.terms[t][i]:10.4g}" for t in terms)
+            vals = "  ".join(
+                f"{r.search.terms[t][i]:{w}.4g}" for t, w in zip(terms, widths, strict=True)
+            )
             lines.append(
                 f" {mark}{i:4d}  {r.candidate_axis[i]:>4} {ang:6.0f}  yes     "
                 f"{np.degrees(r.search.phi[i]):7.1f} {r.search.cost[i]:8.4g}  {vals}"

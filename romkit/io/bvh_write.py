@@ -103,9 +103,21 @@ def write_bvh(
     es_offsets = sk.end_site_offsets * inv
 
     nf = motion.n_frames
+    children: list[list[int]] = [[] for _ in range(sk.n_joints)]
+    for j, p in enumerate(sk.parents):
+        if p >= 0:
+            children[p].append(j)
+    # Channels are written in the hierarchy's depth-first order, as BVH readers expect.
+    order_dfs: list[int] = []
+    stack = [int(r) for r in reversed(sk.roots)]
+    while stack:
+        j = stack.pop()
+        order_dfs.append(j)
+        stack.extend(reversed(children[j]))
     columns: list[np.ndarray] = []
     formats: list[str] = []
-    for j, chans in enumerate(sk.channels):
+    for j in order_dfs:
+        chans = sk.channels[j]
         if not chans:
             if motion.n_frames and np.any(np.abs(motion.joint_quaternions(j)[:, 3]) < 1 - 1e-12):
                 raise ValueError(
@@ -138,10 +150,6 @@ def write_bvh(
         return " ".join(f"{x:.{pos_dec}f}" for x in np.where(v == 0, 0.0, v))
 
     lines: list[str] = ["HIERARCHY"]
-    children = [[] for _ in range(sk.n_joints)]
-    for j, p in enumerate(sk.parents):
-        if p >= 0:
-            children[p].append(j)
 
     def emit(j: int, depth: int) -> None:
         ind = "\t" * depth

@@ -64,5 +64,5 @@ def _asf_for(amc: Path) -> Path:
             return c
     raise ValueError(
         f"{amc}: no skeleton file found for this AMC (looked for "
-        f"{', '.join(str(c.name) for c in candidates[:2])})"
+        f"{', '.join(dict.fromkeys(str(c.name) for c in candidates[:2]))})"
     )

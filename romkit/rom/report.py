@@ -7,7 +7,7 @@ import numpy as np
 from romkit.rom.model import RomModel
 from romkit.rom.reference import jarm_1995_limits
 
-__all__ = ["format_model_report"]
+__all__ = ["format_model_report", "model_report_dict"]
 
 
 def _deg(x: float) -> str:
@@ -47,3 +47,51 @@ def format_model_report(model: RomModel) -> str:
                 f"   {_deg(ref.lower[i])} {_deg(ref.upper[i])}{flag}"
             )
     return "\n".join(lines)
+
+
+def _interval(a) -> list[float]:
+    return [float(np.degrees(x)) for x in a]
+
+
+def model_report_dict(model: RomModel) -> dict:
+    """The report as JSON-able data (`romkit fit --json`), angles in degrees.
+
+    Per joint: samples and the swing and twist bandwidths (concentrations, and the
+    spread ``1 / sqrt(kappa)`` in degrees); per DOF: the learnt limits (posterior
+    medians, 95% intervals, convergence) beside JARM 1995.
+    """
+    prov = model.provenance
+    takes = prov.get("takes", [])
+    out: dict = {
+        "takes": len(takes),
+        "arm_samples": int(sum(sum(t.get("used", {}).values()) for t in takes)),
+        "skipped": list(prov.get("skipped", [])),
+        "units": {"angle": "deg"},
+        "joints": {},
+        "limits": None,
+    }
+    for j in model.all_joints:
+        d = model.densities_[j]
+        k, nu = float(d.bandwidth_), float(d.twist_bandwidth_)
+        out["joints"][j] = {
+            "samples": int(d.n_frames_),
+            "swing_kappa": k,
+            "swing_spread_deg": float(np.degrees(1 / np.sqrt(k))),
+            "twist_nu": nu,
+            "twist_spread_deg": float(np.degrees(1 / np.sqrt(nu))),
+        }
+    lim = model.limits
+    if lim is not None:
+        ref = jarm_1995_limits()
+        out["limits"] = {
+            name: {
+                "lower": float(np.degrees(lim.lower[i])),
+                "lower_95": _interval(lim.lower_interval[i]),
+                "upper": float(np.degrees(lim.upper[i])),
+                "upper_95": _interval(lim.upper_interval[i]),
+                "converged": bool(lim.converged[i]),
+                "jarm1995": [float(np.degrees(ref.lower[i])), float(np.degrees(ref.upper[i]))],
+            }
+            for i, name in enumerate(lim.names)
+        }
+    return out

@@ -8,7 +8,7 @@ from romkit.skeleton.arms import ArmChain, find_arm
 from romkit.skeleton.kinematics import standing_height
 from romkit.skeleton.motion import Motion
 
-__all__ = ["TakeSummary", "format_summary", "summarize_motion"]
+__all__ = ["TakeSummary", "format_summary", "summarize_motion", "summary_dict"]
 
 
 @dataclass(frozen=True)
@@ -114,3 +114,29 @@ def format_summary(summary: TakeSummary, skeleton_names: tuple[str, ...]) -> str
     else:
         lines.append("  warnings    none")
     return "\n".join(lines)
+
+
+def summary_dict(summary: TakeSummary, skeleton_names: tuple[str, ...]) -> dict:
+    """The summary as JSON-able data (`romkit info --json`): SI units, joint names."""
+    s = summary
+    return {
+        "source": s.source,
+        "joints": s.n_joints,
+        "roots": s.n_roots,
+        "channels": s.n_channels,
+        "frames": s.n_frames,
+        "frame_rate_hz": s.frame_rate,
+        "duration_s": s.duration,
+        "unit": s.unit,
+        "metres_per_unit": s.scale,
+        "standing_height_m": s.height,
+        "arms": {side: _role_names(a, skeleton_names) for side, a in s.arms.items()},
+        "arm_errors": dict(s.arm_errors),
+        "warnings": list(s.warnings),
+    }
+
+
+def _role_names(arm: ArmChain, names: tuple[str, ...]) -> dict[str, str]:
+    roles = {"thorax": arm.thorax, "clavicle": arm.clavicle, "shoulder": arm.shoulder}
+    roles |= {"elbow": arm.elbow, "wrist": arm.wrist, "hand_end": arm.hand_end}
+    return {k: names[v] for k, v in roles.items() if v is not None}

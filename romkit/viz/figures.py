@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
+import logging
 import os
-import warnings
 from pathlib import Path
 
 import numpy as np
 
 from romkit.io.atomic import atomic_write
+
+_log = logging.getLogger(__name__)
 
 __all__ = [
     "grasp_pose_scene",
@@ -46,22 +48,52 @@ def write_rom_render(
         plotter.close()
 
 
-def _model_angles(model, takes) -> np.ndarray:
+def _find_take(path: str, model_path: str | os.PathLike | None) -> Path | None:
+    """A take's file: as recorded (absolute, or relative to the current folder), else
+    relative to the model file's folder or one of its parents (a model fitted in
+    another folder, or the shipped model whose takes are repository-relative)."""
+    p = Path(path)
+    if p.exists():
+        return p
+    if model_path is not None and not p.is_absolute():
+        here = Path(model_path).resolve().parent
+        for d in (here, *here.parents):
+            if (d / p).exists():
+                return d / p
+    return None
+
+
+def _model_angles(model, takes, model_path=None) -> np.ndarray:
     """Arm angles of the takes given, else of the takes the model was fitted on."""
     from romkit.rom.dataset import merge_samples, samples_from_file
 
-    paths = list(takes) if takes else [t["path"] for t in model.provenance.get("takes", [])]
+    recorded = [t["path"] for t in model.provenance.get("takes", [])]
     parts = []
-    for p in paths:
-        if not Path(p).exists():
-            warnings.warn(f"{p}: take not found, its angles are not shown", stacklevel=2)
+    for p in list(takes) if takes else recorded:
+        found = Path(p) if takes else _find_take(p, model_path)
+        if found is None or not found.exists():
+            _log.warning("%s: take not found, its angles are not shown", p)
             continue
-        parts.append(samples_from_file(p))
+        parts.append(samples_from_file(found))
     return merge_samples(parts).angles if parts else np.zeros((0, 7))
 
 
-def write_limits_plot(model, path: str | os.PathLike, takes=None) -> Path:
-    """Per DOF: the data's histogram, learnt limits with intervals, JARM 1995 values."""
+def write_limits_plot(
+    model, path: str | os.PathLike, takes=None, *, model_path: str | os.PathLike | None = None
+) -> Path:
+    """Per DOF: the data's histogram, learnt limits with intervals, JARM 1995 values.
+
+    Parameters
+    ----------
+    model : RomModel
+    path : str or path-like
+        PNG to write.
+    takes : sequence of path-like, optional
+        Takes whose angles to show; default the model's own (its provenance), found
+        as recorded or relative to `model_path`'s folder or its parents.
+    model_path : str or path-like, optional
+        The file `model` was loaded from.
+    """
     import matplotlib
 
     matplotlib.use("Agg")
@@ -69,9 +101,16 @@ def write_limits_plot(model, path: str | os.PathLike, takes=None) -> Path:
 
     from romkit.viz.plots import plot_limits
 
-    angles = _model_angles(model, takes)
+    angles = _model_angles(model, takes, model_path)
     if not len(angles):
-        raise ValueError("no take to show: give --takes (the model's takes were not found)")
+        if takes:
+            raise ValueError("no take to show: none of --takes was found")
+        n = len(model.provenance.get("takes", []))
+        where = f" beside {model_path} or" if model_path else ""
+        raise ValueError(
+            f"no take to show: give --takes (the model records {n} take(s), not found"
+            f"{where} in the current folder)"
+        )
     fig, _ = plot_limits(angles, model)
     try:
         return save_figure(fig, path)
