@@ -239,6 +239,11 @@ def build_parser() -> argparse.ArgumentParser:
     grasp.add_argument(
         "--plot-cost", metavar="PNG", help="plot the winner's cost along the swivel circle"
     )
+    grasp.add_argument(
+        "--render-candidates",
+        action="store_true",
+        help="with --render: draw every candidate's wrist frame and elbow too",
+    )
     grasp.set_defaults(func=_cmd_grasp)
 
     plot = sub.add_parser("plot", help="pictures of ROM models and takes (PNG)")
@@ -431,7 +436,9 @@ def _cmd_grasp(args: argparse.Namespace) -> int:
             from romkit.viz.figures import write_grasp_cost_plot, write_grasp_render
 
             if args.render:
-                paths["render"] = write_grasp_render(solution, args.render)
+                paths["render"] = write_grasp_render(
+                    solution, args.render, candidates=args.render_candidates
+                )
             if args.plot_cost:
                 paths["cost plot"] = write_grasp_cost_plot(solution, args.plot_cost)
     except (OSError, ValueError) as exc:

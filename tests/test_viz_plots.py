@@ -118,3 +118,18 @@ def test_hpd_and_measures():
     inside = np.linalg.norm(pts, axis=1) <= np.pi
     haar = np.sum(haar_rotvec_jacobian(pts[inside])) * h**3
     assert haar == pytest.approx(8 * np.pi**2, rel=0.03)
+
+
+def test_swivel_cost_is_scaled_to_the_feasible_arc():
+    """Excluded arcs (where the total is not finite) can have terms far larger than the
+    feasible arc's; the y-axis fits the feasible arc and the iterates, clipping them."""
+    phi, terms, total, tp, tc = _curve()
+    terms["a"][:20] = 900.0  # an excluded arc's term, as the limit barriers give
+    ax = plot_swivel_cost(phi, terms, total, tp, tc)
+    lo, hi = ax.get_ylim()
+    feasible_max = max(np.nanmax(total[np.isfinite(total)]), terms["a"][20:].max())
+    assert feasible_max <= hi < 1.2 * feasible_max < 900.0
+    assert lo <= 0.0 and lo <= tc.min() and tc.max() <= hi
+    # The excluded arc is still drawn, only clipped by the axes.
+    (a,) = [ln for ln in ax.lines if ln.get_label() == "a"]
+    assert np.nanmax(a.get_ydata()) == 900.0

@@ -3,6 +3,8 @@
 import matplotlib
 
 matplotlib.use("Agg")
+from pathlib import Path
+
 import matplotlib.image as mpimg
 import numpy as np
 import pytest
@@ -112,3 +114,52 @@ def test_pose_from_take(gl, tmp_path):
     img = pl.screenshot(None, return_img=True)
     assert img.std() > 10
     pl.close()
+
+
+def test_grasp_pictures_draw_every_object_and_the_skeleton(tmp_path):
+    """The render's scene: other objects (the mug's counter), a skeleton body's bones at
+    the grasp (result.bvh's last frame, so they reach the winning wrist)."""
+    from romkit.grasp import load_scene, solve_scene
+    from romkit.grasp.primitives import Box
+    from romkit.viz.figures import grasp_pose_scene
+
+    scenes = Path(__file__).resolve().parents[1] / "mocap_samples" / "scenes"
+    mug = grasp_pose_scene(solve_scene(load_scene(scenes / "mug.yaml")))
+    (counter,) = mug.other_objects
+    assert isinstance(counter, Box)
+    np.testing.assert_allclose(counter.center, [-0.20, 0.475, 0.40])
+    assert mug.skeleton_lines is None  # an anthropometric body: the torso stub
+    sol = solve_scene(load_scene(scenes / "glass_skeleton.yaml"))
+    glass = grasp_pose_scene(sol)
+    ends = glass.skeleton_lines.reshape(-1, 3)
+    assert glass.skeleton_lines.shape[0] == 18 + 5  # 19 joints, 1 root, 5 end sites
+    assert np.linalg.norm(ends - sol.best.poses.position[sol.best.best], axis=1).min() < 1e-6
+
+
+def test_pictures_print_no_vtk_noise(gl, tmp_path):
+    """`romkit grasp --render` writes its picture and prints nothing on stderr (VTK's
+    "bad X server connection" where there is no display)."""
+    import subprocess
+    import sys
+
+    scene = Path(__file__).resolve().parents[1] / "mocap_samples" / "scenes" / "mug.yaml"
+    png = tmp_path / "mug.png"
+    r = subprocess.run(
+        [sys.executable, "-m", "romkit.cli", "grasp", str(scene), "-o", str(tmp_path),
+         "--render", str(png)],
+        capture_output=True, text=True, timeout=300,
+    )  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    assert r.stderr == ""
+    assert "X server" not in r.stdout and "WARN|" not in r.stdout  # VTK log lines
+    assert png.stat().st_size > 10_000
+
+
+def test_candidates_are_off_by_default(gl):
+    from romkit.viz import plot_pose
+
+    with_c = plot_pose(_scene(), window_size=SIZE, show_candidates=True)
+    without = plot_pose(_scene(), window_size=SIZE)
+    assert len(with_c.renderer.actors) == len(without.renderer.actors) + 2  # elbows, triads
+    with_c.close()
+    without.close()

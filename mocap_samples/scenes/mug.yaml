@@ -17,6 +17,10 @@ objects:
     position: [-0.20, 1.00, 0.30]   # standing on a 0.95 m counter, 0.30 m in front
     radius: 0.04
     height: 0.10
+  - name: counter            # the counter the mug stands on (drawn in pictures)
+    shape: box
+    position: [-0.20, 0.475, 0.40]  # top at 0.95 m
+    size: [0.60, 0.95, 0.40]
 grasp:
   object: mug
   type: PoS

@@ -132,12 +132,28 @@ def write_take_render(motion, frame: int, path: str | os.PathLike, side: str = "
         plotter.close()
 
 
+def _body_lines(solution) -> np.ndarray:
+    """Bones (m, 2, 3) of the solved body at the grasp: result.bvh's last frame."""
+    from romkit.grasp.result_motion import grasp_motion
+    from romkit.skeleton import forward_kinematics
+
+    motion = grasp_motion(solution, n_frames=2)[1]
+    pose = forward_kinematics(motion, end_sites=True)
+    sk, p, es = motion.skeleton, pose.positions[0], pose.end_sites[0]
+    bones = [(p[sk.parents[j]], p[j]) for j in range(sk.n_joints) if sk.parents[j] >= 0]
+    bones += [(p[j], es[k]) for k, j in enumerate(sk.end_site_parents)]
+    return np.array(bones, dtype=float).reshape(-1, 2, 3)
+
+
 def grasp_pose_scene(solution):
-    """A `PoseScene` of a solved grasp: arm, hand with fingers, object, swivel circle."""
+    """A `PoseScene` of a solved grasp: the body, arm, hand with fingers, every object of
+    the scene, swivel circle. A skeleton body is drawn as its skeleton (posed as in
+    result.bvh), an anthropometric one as a torso."""
     from romkit.viz.pose3d import PoseScene, SwivelCircle
 
     r = solution.best
     i = r.best
+    grasped = solution.scene.grasp.object
     R, wrist = r.poses.rotation[i], r.poses.position[i]
     elbow = r.search.elbow[i]
     hand = r.extra["hand"]
@@ -156,17 +172,22 @@ def grasp_pose_scene(solution):
         candidate_wrist_frames=frames, candidate_elbows=r.search.elbow,
         candidate_feasible=r.feasible, side=r.side, thorax=r.arm.thorax,
         title=f"{r.grasp_type} grasp, {r.side} arm",
+        skeleton_lines=_body_lines(solution) if solution.body_motion is not None else None,
+        other_objects=tuple(
+            o.to_primitive() for o in solution.scene.objects if o.name != grasped
+        ),
     )  # fmt: skip
 
 
-def write_grasp_render(solution, path: str | os.PathLike) -> Path:
-    """The winning grasp posture as PNG."""
+def write_grasp_render(solution, path: str | os.PathLike, *, candidates: bool = False) -> Path:
+    """The winning grasp posture as PNG (with `candidates`: every candidate's wrist
+    frame and elbow too)."""
     from romkit.viz.pose3d import plot_pose
     from romkit.viz.render import save_png
 
     if not solution.success:
         raise ValueError(f"no grasp to render: {solution.best.reason}")
-    plotter = plot_pose(grasp_pose_scene(solution))
+    plotter = plot_pose(grasp_pose_scene(solution), show_candidates=candidates)
     try:
         return save_png(plotter, path)
     finally:

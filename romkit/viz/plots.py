@@ -118,11 +118,35 @@ def plot_swivel_cost(
     ax.set_xlabel("swivel angle phi (deg)")
     ax.set_ylabel("cost")
     ax.set_xlim(x[0], x[-1])
+    ylim = _feasible_ylim(terms, total, weights, trace_cost)
+    if ylim is not None:
+        ax.set_ylim(*ylim)
     if title:
         ax.set_title(title)
     if legend:
         ax.legend(fontsize="small", loc="best")
     return ax
+
+
+def _feasible_ylim(terms, total, weights, trace_cost) -> tuple[float, float] | None:
+    """Y limits that fit the curves over the feasible arc (where `total` is finite) and
+    the iterates: the excluded arcs, whose terms can be far larger, are clipped."""
+    total = np.asarray(total, dtype=float)
+    ok = np.isfinite(total)
+    if not ok.any():
+        return None
+    parts = [total[ok]]
+    for name, values in terms.items():
+        w = 1.0 if weights is None else float(weights.get(name, 1.0))
+        y = w * np.asarray(values, dtype=float)[ok]
+        parts.append(y[np.isfinite(y)])
+    if trace_cost is not None:
+        tc = np.asarray(trace_cost, dtype=float).ravel()
+        parts.append(tc[np.isfinite(tc)])
+    v = np.concatenate(parts)
+    lo, hi = min(0.0, float(v.min())), float(v.max())
+    pad = 0.08 * (hi - lo) or 1.0
+    return lo - (pad if lo < 0 else 0.0), hi + pad
 
 
 def _preset_curves(spec, phi):

@@ -18,6 +18,7 @@ __all__ = ["PoseScene", "SwivelCircle", "plot_pose", "pose_scene_from_motion", "
 ARM_COLOUR = "#e0ac69"
 JOINT_COLOUR = "#8c5a2b"
 OBJECT_COLOUR = "#e41a1c"
+OTHER_OBJECT_COLOUR = "#a6a6a6"
 SWIVEL_COLOUR = "#377eb8"
 ELBOW_COLOUR = "#ffd92f"
 
@@ -75,6 +76,8 @@ class PoseScene:
         Infeasible candidates are drawn grey.
     skeleton_lines : ndarray, shape (m, 2, 3), optional
         Bones of a whole skeleton, drawn thin (replaces the torso stub).
+    other_objects : sequence of Primitive
+        The scene's other objects (a table, ...), drawn grey.
     side : {"left", "right"}
     thorax : ndarray, shape (3, 3)
         Thorax frame (columns: subject's left, up, forward), for the torso stub.
@@ -94,6 +97,7 @@ class PoseScene:
     candidate_elbows: np.ndarray | None = None
     candidate_feasible: np.ndarray | None = None
     skeleton_lines: np.ndarray | None = None
+    other_objects: tuple = ()
     side: str = "right"
     thorax: np.ndarray | None = None
     title: str = ""
@@ -206,7 +210,7 @@ def plot_pose(
     *,
     window_size=DEFAULT_WINDOW,
     view=None,
-    show_candidates: bool = True,
+    show_candidates: bool = False,
 ):
     """Draw an arm posture.
 
@@ -221,7 +225,8 @@ def plot_pose(
         Camera direction from the scene's centre; default in front, to the arm's side
         and above.
     show_candidates : bool
-        Draw the candidates' wrist frames and elbows when the scene has them.
+        Draw the candidates' wrist frames and elbows when the scene has them (off by
+        default: dozens of frames hide the hand).
 
     Returns
     -------
@@ -250,6 +255,11 @@ def plot_pose(
         pl.add_mesh(
             primitive_mesh(scene.object), color=OBJECT_COLOUR, smooth_shading=True, label="object"
         )
+    for k, other in enumerate(scene.other_objects):
+        pl.add_mesh(
+            primitive_mesh(other), color=OTHER_OBJECT_COLOUR, smooth_shading=True,
+            label="other objects" if k == 0 else None,
+        )  # fmt: skip
     if scene.swivel is not None:
         ring = pv.lines_from_points(scene.swivel.points())
         pl.add_mesh(ring.tube(radius=0.015 * s), color=SWIVEL_COLOUR, label="swivel circle")

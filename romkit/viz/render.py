@@ -20,6 +20,7 @@ __all__ = [
     "opengl_available",
     "png_bytes",
     "save_png",
+    "use_offscreen_window",
 ]
 
 #: Default window size (width, height) in pixels.
@@ -42,6 +43,21 @@ def has_display() -> bool:
     return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
 
 
+#: The VTK render window class without a display: EGL (headless OpenGL). VTK would
+#: otherwise try X first and print "bad X server connection" before falling back.
+OFFSCREEN_WINDOW = "vtkEGLRenderWindow"
+
+
+def use_offscreen_window() -> None:
+    """Without a display, make VTK render through EGL instead of trying X first.
+
+    Sets ``VTK_DEFAULT_OPENGL_WINDOW`` (read when a render window is made) unless the
+    user set it; does nothing where a display is present.
+    """
+    if not has_display():
+        os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", OFFSCREEN_WINDOW)
+
+
 @functools.lru_cache(maxsize=1)
 def opengl_available() -> tuple[bool, str]:
     """Whether a tiny off-screen pyvista render works, probed in a subprocess.
@@ -52,6 +68,7 @@ def opengl_available() -> tuple[bool, str]:
     detail : str
         The probe's error output when it failed (why), else ``""``.
     """
+    use_offscreen_window()
     try:
         res = subprocess.run(
             [sys.executable, "-c", _PROBE], capture_output=True, text=True, timeout=120, check=False
@@ -82,6 +99,8 @@ def new_plotter(plotter=None, window_size=DEFAULT_WINDOW, off_screen: bool | Non
 
     if off_screen is None:
         off_screen = not has_display()
+    if not has_display():
+        use_offscreen_window()
     p = pv.Plotter(off_screen=off_screen, window_size=list(window_size))
     p.set_background("white")
     return p
