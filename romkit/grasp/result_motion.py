@@ -3,14 +3,17 @@
 from __future__ import annotations
 
 import numpy as np
+from scipy.spatial.transform import Rotation, Slerp
 
 from romkit.arm.model import ArmModel
 from romkit.arm.take import arm_angles_from_motion, arm_rig_from_skeleton, motion_with_arm_angles
 from romkit.grasp.scene import anthropometric_shoulder
+from romkit.skeleton.hands import find_fingers
+from romkit.skeleton.kinematics import forward_kinematics
 from romkit.skeleton.model import Skeleton
 from romkit.skeleton.motion import Motion
 
-__all__ = ["REACH_FRAMES", "RESULT_FPS", "body_skeleton", "grasp_motion"]
+__all__ = ["REACH_FRAMES", "RESULT_FPS", "body_skeleton", "grasp_motion", "pose_fingers"]
 
 #: Frame rate of result.bvh: Blender's default, so the reach plays in real time there.
 RESULT_FPS = 24
@@ -107,4 +110,55 @@ def grasp_motion(solution, n_frames: int = REACH_FRAMES) -> Motion:
     start = arm_angles_from_motion(base, r.side, rig=rig)[0]
     v = start + s[:, None] * (r.angles - start)
     frames = base[np.zeros(n_frames, dtype=int)]
-    return motion_with_arm_angles(frames, r.side, v, rig=rig).replace(frame_time=1 / RESULT_FPS)
+    motion = motion_with_arm_angles(frames, r.side, v, rig=rig)
+    hand = r.extra.get("hand") if r.extra else None
+    if hand is not None:
+        points = hand.forward(np.asarray(r.hand.finger_angles)[r.best]).points
+        world = points @ r.poses.rotation[r.best].T + r.poses.position[r.best]
+        motion = pose_fingers(motion, rig.chain.wrist, world, s)
+    return motion.replace(frame_time=1 / RESULT_FPS)
+
+
+def pose_fingers(motion: Motion, wrist: int, points: np.ndarray, s: np.ndarray) -> Motion:
+    """Turn a skeleton's finger joints to the hand model's fingers over a take.
+
+    Parameters
+    ----------
+    motion : Motion
+        Its last frame holds the hand where the hand model's `points` are.
+    wrist : int
+        The hand joint; its finger chains are found with `find_fingers`.
+    points : array-like, shape (5, 4, 3)
+        The hand model's digit points (thumb first; `HandModel.forward`) in world
+        coordinates, metres.
+    s : array-like, shape (n_frames,)
+        Share of the way from the take's finger rotations (0) to the hand model's (1).
+
+    Returns
+    -------
+    Motion
+        `motion` unchanged when the skeleton has no five finger chains below `wrist`;
+        else with each digit's three joints turned, by the least rotation, so that at
+        ``s = 1`` their bones point along the hand model's segments (lengths and the
+        twist about each bone stay the skeleton's), slerped in between.
+    """
+    sk = motion.skeleton
+    chains = find_fingers(sk, wrist)
+    if chains is None:
+        return motion
+    last = motion[[motion.n_frames - 1]]
+    pose = forward_kinematics(last)
+    world = np.array(pose.rotations[0])  # (n_joints, 3, 3), updated down each digit
+    local = Rotation.from_quat(last.quaternions[0]).as_matrix()
+    q = motion.quaternions.copy()
+    for chain, pts in zip(chains, np.asarray(points, dtype=float), strict=True):
+        for k, (j, bone) in enumerate(zip(chain.joints, chain.bones, strict=True)):
+            parent = world[sk.parents[j]]
+            now = parent @ local[j]
+            target = pts[k + 1] - pts[k]
+            turn, _ = Rotation.align_vectors(target[None], (now @ bone)[None])
+            world[j] = turn.as_matrix() @ now
+            end = Rotation.from_matrix(parent.T @ world[j])
+            key = Rotation.from_quat(np.stack([q[0, j], end.as_quat()]))
+            q[:, j] = Slerp([0.0, 1.0], key)(np.clip(s, 0.0, 1.0)).as_quat()
+    return motion.replace(quaternions=q)
