@@ -110,3 +110,15 @@ def test_score_header_is_not_cut(tmp_path, capsys):
     assert main(["grasp", str(SCENES / "mug.yaml"), "-o", str(tmp_path)]) == 0
     out = capsys.readouterr().out
     assert " displacement " in out and "displaceme " not in out
+
+
+def test_verbose_shows_library_log_messages(capsys):
+    take = str(SAMPLES / "reach.bvh")
+    assert main(["info", take]) == 0
+    assert capsys.readouterr().err == ""
+    assert main(["info", take, "-v"]) == 0
+    err = capsys.readouterr().err
+    assert f"romkit info: {take}: 19 joints, 240 frames, unit cm" in err
+    assert "reading" not in err  # a debug message
+    assert main(["info", take, "-vv"]) == 0
+    assert f"romkit info: reading {take}" in capsys.readouterr().err

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import logging
 import os
 import warnings
 from pathlib import Path
@@ -22,6 +23,8 @@ from romkit.io.bvh_write import write_bvh
 from romkit.rom.reference import jarm_1995_limits
 from romkit.skeleton.kinematics import standing_height
 from romkit.skeleton.motion import Motion
+
+_log = logging.getLogger(__name__)
 
 __all__ = [
     "REACH_FRAMES",
@@ -116,6 +119,10 @@ def solve_scene(scene: Scene, *, rom=None) -> SceneSolution:
             n_scan=max(int(s.scan), 8), n_basins=s.basins, tol=s.tolerance,
             max_iter=s.max_iterations,
         )  # fmt: skip
+        x = results[side]
+        _log.info(
+            "%s arm: %s", side, f"cost {x.cost:.4g}" if x.success else f"no grasp ({x.reason})"
+        )
     return SceneSolution(scene, results, body_motion)
 
 

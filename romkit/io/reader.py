@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+import logging
 import os
 from pathlib import Path
 
 from romkit.skeleton.motion import Motion
 
 __all__ = ["read_motion"]
+
+_log = logging.getLogger(__name__)
 
 
 def read_motion(
@@ -36,9 +39,12 @@ def read_motion(
     from romkit.io.bvh import read_bvh
 
     p = Path(path)
+    _log.debug("reading %s", p)
     ext = p.suffix.lower()
     if ext == ".bvh":
-        return read_bvh(p, strict=strict, unit=unit)
+        m = read_bvh(p, strict=strict, unit=unit)
+        _log.info("%s: %d joints, %d frames, unit %s", p, m.skeleton.n_joints, m.n_frames, m.unit)
+        return m
     if ext in (".asf", ".amc"):
         from romkit.io.asf import read_asf_amc
     if ext == ".asf":
