@@ -38,10 +38,10 @@ exit status:
        (result.json says why; no result.bvh)
   {EXIT_INTERRUPTED}  interrupted (Ctrl-C); 141: output pipe closed (e.g. piped into head)
 
-output: results (reports, "wrote FILE" lines, or with --json one JSON document) go to
-stdout; errors, warnings, notes and log messages to stderr, as "romkit COMMAND: ...".
--v adds progress messages (-vv: debugging); -q leaves only errors on stderr (no
-warnings, notes or progress bar). Both go after the command (romkit fit -q ...).
+output: results (reports with their notes, "wrote FILE" lines, or with --json one JSON
+document) go to stdout; errors, warnings and log messages to stderr, as "romkit COMMAND:
+...". -v adds progress messages (-vv: debugging); -q leaves only errors on stderr (no
+warnings or progress bar). Both go after the command (romkit fit -q ...).
 """
 
 
@@ -55,7 +55,7 @@ def _log_flags() -> argparse.ArgumentParser:
         "-q",
         "--quiet",
         action="store_true",
-        help="only errors on stderr: no warnings, notes or progress bar (stdout unchanged)",
+        help="only errors on stderr: no warnings or progress bar (stdout unchanged)",
     )
     return common
 
@@ -405,13 +405,14 @@ def _cmd_fit(args: argparse.Namespace) -> int:
         _log.error("%s", exc)
         _log.error("nothing written")
         return EXIT_DATA_ERROR
-    for note in [*result.notes, *(str(w.message) for w in caught)]:
-        _log.warning("note: %s", note)
+    notes = [*result.notes, *(str(w.message) for w in caught)]
     if args.json:
         from romkit.rom.report import model_report_dict
 
-        _print_json(model_report_dict(result.model))
+        _print_json(model_report_dict(result.model) | {"notes": notes})
     else:
+        for note in notes:
+            print(f"note: {note}")
         for path, err in result.skipped:
             print(f"skipped: {path}: {err}")
         print(format_model_report(result.model))
