@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import logging
 import os
 import warnings
 from collections.abc import Callable, Mapping
@@ -9,26 +10,28 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
-from romkit.arm.angles import segment_rotations_from_arm_angles
 from romkit.arm.costs import NaturalnessCost
 from romkit.arm.model import ArmModel
-from romkit.arm.take import arm_angles_from_motion, motion_with_arm_angles, resolve_arm_rig
+from romkit.arm.take import resolve_arm_rig
 from romkit.dofs import ARM_DOF_NAMES
 from romkit.grasp.hand import HandModel
 from romkit.grasp.pipeline import GraspResult, solve_grasp
+from romkit.grasp.result_motion import REACH_FRAMES, RESULT_FPS, grasp_motion
 from romkit.grasp.scene import Scene
 from romkit.io.atomic import FileSet, write_text
 from romkit.io.bvh_write import write_bvh
 from romkit.io.jsontext import json_text
 from romkit.rom.reference import jarm_1995_limits
 from romkit.skeleton.kinematics import standing_height
-from romkit.skeleton.model import Skeleton
 from romkit.skeleton.motion import Motion
+
+_log = logging.getLogger(__name__)
 
 __all__ = [
     "REACH_FRAMES",
+    "RESULT_FORMAT_VERSION",
+    "RESULT_FPS",
     "SceneSolution",
     "format_solution",
     "grasp_motion",
@@ -37,8 +40,9 @@ __all__ = [
     "write_results",
 ]
 
-#: Frames of the reach from rest to the grasp in result.bvh (at 60 fps).
-REACH_FRAMES = 60
+#: Version of the result.json layout (docs/scene-format.md, "Results"); bumped when a
+#: key changes meaning or goes away.
+RESULT_FORMAT_VERSION = 1
 
 
 class SceneSolution:
@@ -121,6 +125,10 @@ def solve_scene(scene: Scene, *, rom=None) -> SceneSolution:
             n_scan=max(int(s.scan), 8), n_basins=s.basins, tol=s.tolerance,
             max_iter=s.max_iterations,
         )  # fmt: skip
+        x = results[side]
+        _log.info(
+            "%s arm: %s", side, f"cost {x.cost:.4g}" if x.success else f"no grasp ({x.reason})"
+        )
     return SceneSolution(scene, results, body_motion)
 
 
@@ -155,6 +163,8 @@ def result_dict(solution: SceneSolution) -> dict[str, Any]:
     """
     r = solution.best
     out: dict[str, Any] = {
+        "format": "romkit-grasp-result",
+        "format_version": RESULT_FORMAT_VERSION,
         "success": r.success,
         "reason": r.reason,
         "units": {"length": "m", "angle": "deg"},
@@ -195,53 +205,6 @@ def result_dict(solution: SceneSolution) -> dict[str, Any]:
     return out
 
 
-def _arm_skeleton(arm: ArmModel) -> Skeleton:
-    """A minimal body for an anthropometric arm: a thorax root and one hanging arm."""
-    side = "Right" if arm.side == "right" else "Left"
-    l1, l2, l3 = arm.lengths
-    names = ["Thorax", f"{side}Shoulder", f"{side}Elbow", f"{side}Wrist"]
-    # Offsets in the thorax frame (the root turns them by the thorax rotation); the
-    # rest pose, every rotation at identity, is the anatomical zero: the arm hanging.
-    offsets = np.array([arm.shoulder, [0, 0, 0], [0, -l1, 0], [0, -l2, 0]])
-    rot = ("Zrotation", "Xrotation", "Yrotation")
-    pos = ("Xposition", "Yposition", "Zposition")
-    return Skeleton(names, [-1, 0, 1, 2], offsets, [pos + rot, rot, rot, rot], [3], [[0, -l3, 0]])
-
-
-def grasp_motion(solution: SceneSolution, n_frames: int = REACH_FRAMES) -> Motion:
-    """A take reaching from rest to the winning grasp (smoothstep over `n_frames`).
-
-    A skeleton body keeps its frame's pose and moves the solved arm from that frame's
-    angles; an anthropometric body gets a minimal skeleton (thorax and the arm) whose
-    arm moves from hanging. Finger joints are not posed.
-    """
-    r = solution.best
-    if not r.success:
-        raise ValueError(f"No grasp to animate: {r.reason}")
-    s = np.linspace(0.0, 1.0, n_frames)
-    s = s * s * (3 - 2 * s)
-    target = r.angles
-    if solution.body_motion is not None:
-        base = solution.body_motion[solution.scene.body.frame]
-        rig = resolve_arm_rig(solution.body_motion, r.side, solution.scene.body.rig)
-        start = arm_angles_from_motion(base, r.side, rig=rig)[0]
-        v = start + s[:, None] * (target - start)
-        frames = base[np.zeros(n_frames, dtype=int)]
-        return motion_with_arm_angles(frames, r.side, v, rig=rig).replace(frame_time=1 / 60)
-    sk = _arm_skeleton(r.arm)
-    v = s[:, None] * target
-    r_up, r_fo, r_ha = segment_rotations_from_arm_angles(v, r.side)
-    local = [r_up, np.swapaxes(r_up, -1, -2) @ r_fo, np.swapaxes(r_fo, -1, -2) @ r_ha]
-    q = np.zeros((n_frames, 4, 4))
-    q[..., 3] = 1.0
-    thorax = r.arm.thorax
-    q[:, 0] = Rotation.from_matrix(np.repeat(thorax[None], n_frames, axis=0)).as_quat()
-    for k, m in enumerate(local, start=1):
-        q[:, k] = Rotation.from_matrix(m).as_quat()
-    trans = np.broadcast_to(r.arm.shoulder, (n_frames, 1, 3)).copy()
-    return Motion(sk, 1 / 60, q, trans, [0], unit="cm", scale=0.01)
-
-
 #: What draws a picture of a solved scene: ``writer(solution, path)``.
 PictureWriter = Callable[["SceneSolution", Path], object]
 
@@ -278,7 +241,8 @@ def write_results(
     set (`romkit.io.atomic.FileSet`): written together, files of the set this run does
     not write (an earlier run's result.bvh beside a failed run's result.json) are
     removed, and an error or interrupt leaves the previous set. Outputs must be
-    regular files or new paths.
+    regular files or new paths. result.bvh is in metres at `RESULT_FPS` (see
+    docs/blender.md), whatever the unit and frame rate of a skeleton body's take.
     """
     out = Path(directory)
     o = solution.scene.output
@@ -299,9 +263,7 @@ def write_results(
     if solution.success:
         if o.bvh:
             motion = grasp_motion(solution)
-            unit = "m" if solution.body_motion is None else solution.body_motion.unit
-            unit = unit if unit != "custom" else "m"
-            targets["bvh"] = (out / "result.bvh", lambda p: write_bvh(motion, p, unit=unit))
+            targets["bvh"] = (out / "result.bvh", lambda p: write_bvh(motion, p, unit="m"))
         for key, (path, writer) in drawn.items():
             targets[key] = (path, lambda p, w=writer: w(solution, p))
     out.mkdir(parents=True, exist_ok=True)
@@ -324,15 +286,18 @@ def format_solution(solution: SceneSolution) -> str:
             state = f"cost {x.cost:.4g}" if x.success else x.reason
             lines.append(f"  ({side} arm: {state})")
     terms = list(r.search.terms)
+    widths = [max(10, len(t)) for t in terms]
     head = "  cand  axis  angle  feasible      phi     cost  " + "  ".join(
-        f"{t[:10]:>10}" for t in terms
+        f"{t:>{w}}" for t, w in zip(terms, widths, strict=True)
     )
     lines.append(head)
     for i in range(r.n_candidates):
         mark = "*" if i == r.best else " "
         ang = np.degrees(r.candidate_angle[i])
         if r.feasible[i]:
-            vals = "  ".join(f"{r.search.terms[t][i]:10.4g}" for t in terms)
+            vals = "  ".join(
+                f"{r.search.terms[t][i]:{w}.4g}" for t, w in zip(terms, widths, strict=True)
+            )
             lines.append(
                 f" {mark}{i:4d}  {r.candidate_axis[i]:>4} {ang:6.0f}  yes     "
                 f"{np.degrees(r.search.phi[i]):7.1f} {r.search.cost[i]:8.4g}  {vals}"

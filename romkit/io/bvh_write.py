@@ -82,13 +82,16 @@ def write_bvh(
 
     Notes
     -----
-    Euler angles are recomputed from the rotations in the canonical ranges of
-    `scipy.spatial.transform.Rotation.as_euler` (first and last angle in
-    (-180, 180], the middle one in [-90, 90]), so they can differ from a source
-    file's angles by full turns or the equivalent alternative triple while the
-    rotations, and so every joint position, are the same. Writing the result
-    again gives the same text. A motion read with a custom `scale` is written in
-    file units of that scale.
+    Euler angles are recomputed from the rotations: the first frame's in the
+    canonical ranges of `scipy.spatial.transform.Rotation.as_euler` (first and
+    last angle in (-180, 180], the middle one in [-90, 90]), the following ones
+    unwrapped across frames (each channel moved by whole turns so that no
+    frame-to-frame step exceeds 180 degrees), so an animation tool
+    interpolating the channels does not spin a joint the long way round. They
+    can differ from a source file's angles by full turns or the equivalent
+    alternative triple while the rotations, and so every joint position, are
+    the same. A motion read with a custom `scale` is written in file units of
+    that scale.
     """
     sk = motion.skeleton
     if unit is None:
@@ -101,9 +104,21 @@ def write_bvh(
     es_offsets = sk.end_site_offsets * inv
 
     nf = motion.n_frames
+    children: list[list[int]] = [[] for _ in range(sk.n_joints)]
+    for j, p in enumerate(sk.parents):
+        if p >= 0:
+            children[p].append(j)
+    # Channels are written in the hierarchy's depth-first order, as BVH readers expect.
+    order_dfs: list[int] = []
+    stack = [int(r) for r in reversed(sk.roots)]
+    while stack:
+        j = stack.pop()
+        order_dfs.append(j)
+        stack.extend(reversed(children[j]))
     columns: list[np.ndarray] = []
     formats: list[str] = []
-    for j, chans in enumerate(sk.channels):
+    for j in order_dfs:
+        chans = sk.channels[j]
         if not chans:
             if motion.n_frames and np.any(np.abs(motion.joint_quaternions(j)[:, 3]) < 1 - 1e-12):
                 raise ValueError(
@@ -116,6 +131,8 @@ def write_bvh(
             ang = euler_from_quat(motion.joint_quaternions(j), order) if nf else np.zeros((0, 3))
         except ValueError as exc:
             raise ValueError(f"joint {sk.names[j]!r}: {exc}") from None
+        if nf:
+            ang = np.unwrap(ang, period=360.0, axis=0)
         trans = motion.translation(j) * inv
         k = 0
         for c in chans:
@@ -134,10 +151,6 @@ def write_bvh(
         return " ".join(f"{x:.{pos_dec}f}" for x in np.where(v == 0, 0.0, v))
 
     lines: list[str] = ["HIERARCHY"]
-    children: list[list[int]] = [[] for _ in range(sk.n_joints)]
-    for j, p in enumerate(sk.parents):
-        if p >= 0:
-            children[p].append(j)
 
     def emit(j: int, depth: int) -> None:
         ind = "\t" * depth
