@@ -8,6 +8,7 @@ import logging
 import sys
 import warnings
 from collections.abc import Sequence
+from typing import Any, cast
 
 from romkit import __version__
 
@@ -89,7 +90,7 @@ def build_parser() -> argparse.ArgumentParser:
     def add_parser(name, **kw):
         return _add_parser(name, parents=[_log_flags()], **kw)
 
-    sub.add_parser = add_parser  # every command takes -v/-q
+    cast(Any, sub).add_parser = add_parser  # every command takes -v/-q
 
     info = sub.add_parser(
         "info",
@@ -272,7 +273,7 @@ def build_parser() -> argparse.ArgumentParser:
     psub = plot.add_subparsers(dest="what", metavar="WHAT")
     psub.required = True
     _add_plot = psub.add_parser
-    psub.add_parser = lambda name, **kw: _add_plot(name, parents=[_log_flags()], **kw)
+    cast(Any, psub).add_parser = lambda name, **kw: _add_plot(name, parents=[_log_flags()], **kw)
     prom = psub.add_parser("rom", help="a joint's learnt swing density (or swing-twist volume)")
     prom.add_argument("model", metavar="MODEL.npz")
     prom.add_argument("--joint", default="shoulder", help="joint to show (shoulder)")

@@ -193,7 +193,13 @@ def test_zip_bombs_are_refused_quickly_in_little_memory(tmp_path):
         "        RomModel.load(p)\n"
         "    except RomModelFileError as e:\n"
         "        out.append(str(e))\n"
-        "rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss\n"
+        # VmHWM is this process's own peak (ru_maxrss may carry the forking parent's
+        # peak across exec on Linux, so a large pytest process would count).
+        "try:\n"
+        "    rss = next(int(ln.split()[1]) for ln in open('/proc/self/status')\n"
+        "               if ln.startswith('VmHWM:'))\n"
+        "except OSError:\n"
+        "    rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss\n"
         "print(json.dumps({'errors': out, 'max_rss_kib': rss}))\n"
     )
     # A generous safety net (not a timing assertion): 120 s, 1 GiB.

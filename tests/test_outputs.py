@@ -190,7 +190,7 @@ def test_failed_grasp_removes_the_previous_bvh(tmp_path, capsys):
     _old_set(tmp_path)
     (tmp_path / "cost.png").write_text("old plot")
     args = ["grasp", str(SCENES / "out_of_reach.yaml"), "-o", str(tmp_path)]
-    assert main([*args, "--plot-cost", str(tmp_path / "cost.png")]) == 2
+    assert main([*args, "--plot-cost", str(tmp_path / "cost.png")]) == 3  # no grasp found
     assert "no grasp" in capsys.readouterr().out
     assert [p.name for p in tmp_path.iterdir()] == ["result.json"]
     assert json.loads((tmp_path / "result.json").read_text())["success"] is False

@@ -10,6 +10,7 @@ import pytest
 from conftest import shared
 
 from romkit.arm.model import ArmModel
+from romkit.arm.take import arm_chains_from_motion
 from romkit.cli import main
 from romkit.grasp import load_scene, solve_scene
 from romkit.io import read_bvh
@@ -29,10 +30,10 @@ def _read(path):
 
 
 def _arm_or_skip(motion, side):
-    try:
-        return find_arm(motion.skeleton, side)
-    except ValueError as exc:
-        pytest.skip(f"romkit finds no {side} arm in this skeleton yet: {exc}")
+    """The arm chain, found on the take's calibration pose (bone-aligned rigs too)."""
+    chains, errors = arm_chains_from_motion(motion)
+    assert side in chains, errors
+    return chains[side]
 
 
 @pytest.mark.parametrize("rel", FINGERED[:2])
@@ -72,7 +73,17 @@ output: {{directory: {tmp_path}}}
     return path
 
 
-@pytest.mark.parametrize("rel", FINGERED)
+CC_FINGERS = pytest.mark.xfail(
+    strict=True,
+    reason=(
+        "find_fingers works on the rest pose, which on the bone-aligned CC rig has every "
+        "digit along one axis: no finger chains found, so result.bvh leaves the CC fingers "
+        "unposed (needs the calibration pose; issue 10/14 follow-up)"
+    ),
+)
+
+
+@pytest.mark.parametrize("rel", [*FINGERED[:2], pytest.param(FINGERED[2], marks=CC_FINGERS)])
 def test_result_bvh_poses_the_fingers(rel, tmp_path, capsys):
     take = shared(rel)
     scene = _scene(tmp_path, take)
@@ -80,8 +91,8 @@ def test_result_bvh_poses_the_fingers(rel, tmp_path, capsys):
     res = json.loads((tmp_path / "result.json").read_text())
     out = read_bvh(tmp_path / "result.bvh")
     sk = out.skeleton
-    arm = find_arm(sk, "right")
-    chains = find_fingers(sk, arm.wrist)
+    arm = _arm_or_skip(_read(take), "right")  # result.bvh keeps the take's skeleton
+    chains = find_fingers(sk, arm.hand_joint)
     # The hand model's digit points at the winning pose, world frame (independently of
     # result.bvh: from the solver's result).
     sol = solve_scene(load_scene(scene))

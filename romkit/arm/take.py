@@ -295,6 +295,7 @@ def arm_chains_from_motion(
             )
         except ValueError as exc:
             if roles is not None:
+                assert mapping is not None  # roles come from the mapping
                 raise ValueError(f"{mapping.where()}: {exc}") from None
             errors[side] = str(exc)
     return chains, errors

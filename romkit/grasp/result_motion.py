@@ -82,7 +82,8 @@ def body_skeleton(stature: float, arms: dict[str, ArmModel]) -> Skeleton:
         end_parents.append(k + 2)
         end_offsets.append([0, -_ANKLE * h, 0.13 * h])
     channels = [pos + rot] + [rot] * (len(names) - 1)
-    return Skeleton(names, parents, np.array(offsets, dtype=float), channels, end_parents,
+    return Skeleton(tuple(names), np.asarray(parents), np.array(offsets, dtype=float),
+                    tuple(channels), np.asarray(end_parents),
                     np.array(end_offsets, dtype=float))  # fmt: skip
 
 
@@ -91,7 +92,7 @@ def _rest_motion(skeleton: Skeleton, n_frames: int) -> Motion:
     q = np.zeros((n_frames, skeleton.n_joints, 4))
     q[..., 3] = 1.0
     trans = np.broadcast_to(skeleton.offsets[0], (n_frames, 1, 3)).copy()
-    return Motion(skeleton, 1 / RESULT_FPS, q, trans, [0], unit="m", scale=1.0)
+    return Motion(skeleton, 1 / RESULT_FPS, q, trans, np.asarray([0]), unit="m", scale=1.0)
 
 
 def grasp_motion(solution, n_frames: int = REACH_FRAMES) -> Motion:
@@ -121,7 +122,7 @@ def grasp_motion(solution, n_frames: int = REACH_FRAMES) -> Motion:
     if hand is not None:
         points = hand.forward(np.asarray(r.hand.finger_angles)[r.best]).points
         world = points @ r.poses.rotation[r.best].T + r.poses.position[r.best]
-        motion = pose_fingers(motion, rig.chain.wrist, world, s)
+        motion = pose_fingers(motion, rig.chain.hand_joint, world, s)
     return motion.replace(frame_time=1 / RESULT_FPS)
 
 
@@ -152,8 +153,9 @@ def pose_fingers(motion: Motion, wrist: int, points: np.ndarray, s: np.ndarray) 
     chains = find_fingers(sk, wrist)
     if chains is None:
         return motion
-    last = motion[[motion.n_frames - 1]]
+    last = motion[np.asarray([motion.n_frames - 1])]
     pose = forward_kinematics(last)
+    assert pose.rotations is not None  # forward_kinematics computes them by default
     world = np.array(pose.rotations[0])  # (n_joints, 3, 3), updated down each digit
     local = Rotation.from_quat(last.quaternions[0]).as_matrix()
     q = motion.quaternions.copy()

@@ -28,6 +28,7 @@ class _Limit(Exception):
     """A scene beyond the loader's limits, at an event's line."""
 
     def __init__(self, message: str, event: yaml.Event) -> None:
+        assert event.start_mark is not None  # the parser marks every event
         super().__init__(f"line {event.start_mark.line + 1}: {message}")
 
 
@@ -42,17 +43,19 @@ class SceneLoader(yaml.SafeLoader):
         super().__init__(stream)
         self._open_anchors: list[str | None] = []
 
-    def compose_node(self, parent: yaml.Node | None, index: object) -> yaml.Node:
+    def compose_node(self, parent: yaml.Node | None, index: object) -> yaml.Node | None:
         event = self.peek_event()
         if isinstance(event, yaml.AliasEvent) and event.anchor in self._open_anchors:
             raise _Limit(f"alias *{event.anchor} refers to a value that contains it", event)
         if not isinstance(event, (yaml.MappingStartEvent, yaml.SequenceStartEvent)):
-            return super().compose_node(parent, index)
+            # stub says int; PyYAML also passes None (a key) or the key's Node (a value)
+            return super().compose_node(parent, index)  # type: ignore[arg-type]
         if len(self._open_anchors) >= MAX_SCENE_DEPTH:
             raise _Limit(f"nested deeper than {MAX_SCENE_DEPTH} levels", event)
         self._open_anchors.append(event.anchor)
         try:
-            return super().compose_node(parent, index)
+            # stub says int; PyYAML also passes None (a key) or the key's Node (a value)
+            return super().compose_node(parent, index)  # type: ignore[arg-type]
         finally:
             self._open_anchors.pop()
 

@@ -92,13 +92,14 @@ def samples_from_motion(
     notes = []
     dropped = inserted_tpose_frames(motion) if drop_tpose else []
     if dropped:
-        keep = np.setdiff1d(np.arange(motion.n_frames), dropped)
+        keep: np.ndarray | slice = np.setdiff1d(np.arange(motion.n_frames), dropped)
         notes.append(f"{name}: dropped inserted T-pose frame(s) {dropped}")
         used_motion = motion[keep]
     else:
         keep = slice(None)
         used_motion = motion
     full = forward_kinematics(motion, end_sites=True)
+    assert full.rotations is not None  # forward_kinematics computes them by default
     pose = Pose(full.positions[keep], full.rotations[keep], full.end_sites[keep])
     rest = mapping.rest_frame if mapping is not None else None
     calibration = calibration_from_motion(motion, rest, pose=full)

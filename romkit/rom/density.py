@@ -279,7 +279,7 @@ class SwingTwistDensity(MeanScoreMixin, BaseEstimator):
             ks = kappa * np.minimum(d @ d.T - 1.0, 0.0)
             ct = np.cos(tau[:, None] - tau[None, :]) - 1.0
             scores = heldout_scores(ct, w, fold_labels(m, self.cv), grid, log_vm_norm, ks,
-                                    log_vmf_norm(kappa))  # fmt: skip
+                                    float(log_vmf_norm(kappa)))  # fmt: skip
             nu = float(grid[int(np.nanargmax(scores))])
             self.cv_twist_bandwidths_, self.cv_twist_scores_ = grid, scores
         elif isinstance(self.twist_bandwidth, str):

@@ -1216,6 +1216,7 @@ def estimate_limits(
         )
         for j in range(len(names))
     ]
+    pending: list[Callable[..., EndpointEstimator]]
     if executor is None:
         pending = [lambda j=j, e=e: _fit_quietly(e, V[:, j]) for j, e in enumerate(ests)]
     else:

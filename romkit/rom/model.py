@@ -48,7 +48,7 @@ def _fit_density(st: SwingTwistStats, density_params: dict[str, Any]) -> SwingTw
     return SwingTwistDensity(axis=st.frame[2], **density_params).fit_stats(st)
 
 
-def _submit_densities(stats, executor, density_params) -> dict[str, Callable[[], Any]]:
+def _submit_densities(stats, executor, density_params) -> dict[str, Callable[..., Any]]:
     """Per joint, a callable returning its fitted density (a task on `executor`, if any)."""
     if executor is None:
         return {j: (lambda st=st: _fit_density(st, density_params)) for j, st in stats.items()}
@@ -149,6 +149,7 @@ class RomModel:
             densities = _collect(pending, stage("densities"))
         limits = None  # with an executor the densities' tasks run beside the limits
         if want_limits:
+            assert angles is not None  # `want_limits` implies it
             limits = estimate_limits(
                 angles, max_samples=limit_samples, random_state=random_state,
                 executor=executor, progress=stage("limits"), **(limit_params or {}),

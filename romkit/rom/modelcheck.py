@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, NoReturn
 
 import numpy as np
 
@@ -115,12 +115,12 @@ def _is_number(value: object) -> bool:
     )
 
 
-def _fail(key: str, expected: str, got: object) -> None:
+def _fail(key: str, expected: str, got: object) -> NoReturn:
     raise ModelHeaderError(f"header {key}: expected {expected}, got {_show(got)}")
 
 
 def _bandwidth(p: dict, key: str, name: str) -> None:
-    v = p.get(name)
+    v: Any = p.get(name)  # a decoded JSON value, checked below
     if v in ("cv", "rot"):
         return
     if not (_is_number(v) and v > 0):
@@ -155,7 +155,7 @@ def _joint(name: object, p: object) -> dict[str, ArraySpec]:
     for k in ("n_frames_", "n_singular_"):
         if not (_is_int(p.get(k)) and 0 <= p[k] < 2**62):
             _fail(f"{key}.{k}", "an integer >= 0", p.get(k))
-    grid = p.get("grid")
+    grid: Any = p.get("grid")  # a decoded JSON value, checked below
     ok = isinstance(grid, list) and len(grid) == 3 and all(_is_int(g) for g in grid)
     ok = ok and 2 <= grid[0] <= MAX_GRID and all(4 <= g <= MAX_GRID for g in grid[1:])
     ok = ok and grid[1] % 2 == 0
@@ -211,7 +211,7 @@ def array_specs(header: dict[str, Any]) -> dict[str, ArraySpec]:
     meta = header["limits"]
     if not isinstance(meta, dict):
         _fail("limits", "a mapping with names and source", meta)
-    names = meta.get("names")
+    names: Any = meta.get("names")  # a decoded JSON value, checked below
     ok = isinstance(names, list) and 1 <= len(names) <= MAX_LIMIT_DOFS
     ok = ok and all(isinstance(n, str) and n for n in names) and len(set(names)) == len(names)
     if not ok:

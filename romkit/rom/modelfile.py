@@ -17,7 +17,7 @@ import stat
 import struct
 import zipfile
 import zlib
-from typing import IO, Any
+from typing import IO, Any, Literal
 
 import numpy as np
 
@@ -216,7 +216,7 @@ def _read_array(
         data = fh.read(nbytes)
     if len(data) != nbytes:
         raise _Bad(f"array {name!r}: truncated data")
-    order = "F" if m.group(2) == "True" else "C"
+    order: Literal["C", "F"] = "F" if m.group(2) == "True" else "C"
     return np.frombuffer(data, dtype=dtype).reshape(dims, order=order)
 
 

@@ -40,6 +40,7 @@ import numpy as np
 from romkit.skeleton.kinematics import rest_pose_positions, up_axis
 from romkit.skeleton.model import Skeleton
 from romkit.skeleton.motion import Motion
+from romkit.skeleton.rotations import matrix_from_quat
 
 __all__ = ["ArmChain", "find_arm", "find_arms"]
 
@@ -144,13 +145,13 @@ class _Geometry:
         if self.motion is None or child is None or self.motion.n_frames < 2:
             return False
         if j not in self._twist:
-            from scipy.spatial.transform import Rotation
-
             bone = self.sk.offsets[child]
             bone = bone / (np.linalg.norm(bone) or 1.0)
-            rot = Rotation.from_quat(self.motion.joint_quaternions(j))
-            moved = np.linalg.norm(rot.apply(bone) - bone, axis=-1).max()
-            turned = rot.magnitude().max()
+            q = np.asarray(self.motion.joint_quaternions(j), dtype=float)
+            q = q / np.linalg.norm(q, axis=-1, keepdims=True)
+            moved = np.linalg.norm(matrix_from_quat(q) @ bone - bone, axis=-1).max()
+            # rotation angle 2 atan2(|v|, |w|), scalar-last quaternions
+            turned = (2 * np.arctan2(np.linalg.norm(q[:, :3], axis=-1), np.abs(q[:, 3]))).max()
             self._twist[j] = bool(turned > 1e-3 and moved < 1e-6)
         return self._twist[j]
 
@@ -204,6 +205,8 @@ class _Geometry:
 
 def _merge_twists(g: _Geometry, bones: list, thorax: int) -> tuple[list, list[int]]:
     """Join bones split by a twist joint inside a segment (a roll joint on the bone's line)."""
+    if not bones:
+        return [], []
     out, inside = [bones[0]], []
     for b in bones[1:]:
         s, e, length = out[-1]
@@ -478,9 +481,9 @@ def _from_mapping(
     if "clavicle" in idx and idx["clavicle"] not in skeleton.ancestors(idx["shoulder"]):
         raise wrong("clavicle", f"is not above the shoulder {mapping['shoulder']!r}")
     same = det is not None and det.wrist == idx["wrist"] and det.shoulder == idx["shoulder"]
-    if same and "clavicle" not in idx and det.clavicle is not None:
+    if same and det is not None and "clavicle" not in idx and det.clavicle is not None:
         idx["clavicle"] = det.clavicle
-    if same and "thorax" not in idx:
+    if same and det is not None and "thorax" not in idx:
         idx["thorax"] = det.thorax
     first = idx.get("clavicle", idx["shoulder"])
     thorax = idx.get("thorax", int(skeleton.parents[first]))
@@ -493,10 +496,11 @@ def _from_mapping(
         raise wrong("thorax", f"is not above the arm's first joint {skeleton.names[first]!r}")
     hand = idx.get("hand")
     if same:
+        assert det is not None  # `same` implies it
         hand = det.hand if hand is None else hand
         twists = twists or list(det.twists)
     hand_end, hand_es = idx.get("hand_end"), None
-    if hand_end is None and same and (hand is None or hand == det.hand):
+    if hand_end is None and same and det is not None and (hand is None or hand == det.hand):
         hand_end, hand_es = det.hand_end, det.hand_end_site
     return ArmChain(
         side,

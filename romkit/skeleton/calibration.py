@@ -125,6 +125,7 @@ def rest_calibration(skeleton: Skeleton) -> Calibration:
 
 def _frame_calibration(pose: Pose, frame: int, source: str, aligned: bool) -> Calibration:
     es = pose.end_sites[frame] if pose.end_sites.shape[1] else np.zeros((0, 3))
+    assert pose.rotations is not None  # poses given here have rotations
     return Calibration(
         int(frame),
         np.array(pose.positions[frame]),

@@ -104,7 +104,6 @@ def find_fingers(skeleton: Skeleton, wrist: int) -> tuple[FingerChain, ...] | No
     out = []
     for name, i in zip(DIGITS, [thumb, *rest], strict=True):
         bones = digits[i][0]
-        out.append(
-            FingerChain(name, tuple(int(j) for j, _ in bones), np.array([b for _, b in bones]))
-        )
+        j0, j1, j2 = (int(j) for j, _ in bones)  # three bones (checked above)
+        out.append(FingerChain(name, (j0, j1, j2), np.array([b for _, b in bones])))
     return tuple(out)

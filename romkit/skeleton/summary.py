@@ -82,6 +82,7 @@ def summarize_motion(motion: Motion, *, rig=None, rest_frame: int | None = None)
                 )
             except ValueError as exc:
                 if roles is not None:
+                    assert mapping is not None  # roles come from the mapping
                     raise ValueError(f"{mapping.where()}: {exc}") from None
                 errors[side + suffix] = str(exc)
     return TakeSummary(
