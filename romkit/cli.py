@@ -675,7 +675,19 @@ def _configure_logging(args: argparse.Namespace) -> None:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line; returns the exit status (`EXIT_OK` ...)."""
+    """Run the command line; returns the exit status (`EXIT_OK` ...).
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        The arguments after the program name; by default ``sys.argv[1:]``.
+
+    Returns
+    -------
+    int
+        `EXIT_OK`, `EXIT_DATA_ERROR`, `EXIT_USAGE`, `EXIT_NO_GRASP`,
+        `EXIT_INTERRUPTED`, or 141 when the output pipe was closed.
+    """
     parser = build_parser()
     args = parser.parse_args(argv)
     _configure_logging(args)

@@ -207,6 +207,22 @@ def score_summary_dict(scores: list[TakeScore], source: str | None = None, learn
     reference limits with the share of frames outside them, cost percentiles
     (5 / 50 / 95), and, with `learnt` (a `LearntLimits`, e.g. ``RomModel.limits``),
     the learnt limits (posterior medians) with the share of frames outside them.
+
+    Parameters
+    ----------
+    scores : list of TakeScore
+        One per arm scored (`score_motion`).
+    source : str, optional
+        The take's file name, stored as ``"source"``.
+    learnt : LearntLimits, optional
+        Learnt limits to compare each arm's angles with.
+
+    Returns
+    -------
+    dict
+        ``"source"``, ``"units"`` and ``"arms"``: side -> ``"frames"``,
+        ``"observed_deg"``, ``"reference_limits"``, ``"cost_percentiles"`` and, with
+        `learnt`, ``"learnt_limits"``.
     """
     arms = {}
     for s in scores:

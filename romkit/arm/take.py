@@ -281,6 +281,18 @@ def arm_chains_from_motion(
         detected.
     calibration : Calibration, optional
         By default `calibration_from_motion` with the rig's ``rest_frame``.
+
+    Returns
+    -------
+    chains : dict of str to ArmChain
+        ``"left"`` / ``"right"`` -> the arm's joints, for each side found.
+    errors : dict of str to str
+        Side -> why no arm was detected on it (sides the rig maps raise instead).
+
+    Raises
+    ------
+    ValueError
+        If a side the rig maps does not form an arm (naming the rig file).
     """
     mapping = load_rig(rig)
     if calibration is None:
@@ -394,7 +406,22 @@ def resolve_arm_rig(
     *,
     pose: Pose | None = None,
 ) -> ArmRig:
-    """`rig` itself if it is an `ArmRig`, otherwise `arm_rig_from_motion` with that mapping."""
+    """`rig` itself if it is an `ArmRig`, otherwise `arm_rig_from_motion` with that mapping.
+
+    Parameters
+    ----------
+    motion : Motion
+    side : {"left", "right"}
+    rig : ArmRig, RigMapping, path or dict, optional
+        An `ArmRig` (returned as is), or a rig mapping (file) for
+        `arm_rig_from_motion`; by default the arm is detected.
+    pose : Pose, optional
+        The take's forward kinematics with rotations, if already computed.
+
+    Returns
+    -------
+    ArmRig
+    """
     if isinstance(rig, ArmRig):
         return rig
     return arm_rig_from_motion(motion, side, rig=rig, pose=pose)

@@ -46,6 +46,12 @@ def body_skeleton(stature: float, arms: dict[str, ArmModel]) -> Skeleton:
     arms : dict of str to ArmModel
         The arm of each side (``"left"``, ``"right"``); a side not given gets the
         mirror image of the other.
+
+    Returns
+    -------
+    Skeleton
+        Root ``Hips`` with position and rotation channels, every other joint with
+        rotation channels only; End Sites at the head, the hands and the feet.
     """
     h = float(stature)
     some = next(iter(arms.values()))
@@ -101,6 +107,23 @@ def grasp_motion(solution, n_frames: int = REACH_FRAMES) -> Motion:
     At `RESULT_FPS` frames per second. A skeleton body keeps its frame's pose and
     moves the solved arm from that frame's angles; an anthropometric body gets a
     minimal full body (`body_skeleton`) whose solved arm moves from hanging.
+
+    Parameters
+    ----------
+    solution : SceneSolution
+        A solved scene with a successful winner (``solution.best``).
+    n_frames : int
+        Frames of the take, the first at the start pose and the last at the grasp.
+
+    Returns
+    -------
+    Motion
+        The fingers posed too when the winner has a hand model.
+
+    Raises
+    ------
+    ValueError
+        If the scene has no successful grasp.
     """
     r = solution.best
     if not r.success:

@@ -37,6 +37,11 @@ class SceneLoader(yaml.SafeLoader):
 
     Nesting is counted while composing, before the (recursive) composer goes deeper,
     so Python's stack is never at risk.
+
+    Parameters
+    ----------
+    stream : str
+        The YAML text.
     """
 
     def __init__(self, stream: str) -> None:
@@ -44,6 +49,19 @@ class SceneLoader(yaml.SafeLoader):
         self._open_anchors: list[str | None] = []
 
     def compose_node(self, parent: yaml.Node | None, index: object) -> yaml.Node | None:
+        """`yaml.composer.Composer.compose_node`, refusing deep nesting and recursive aliases.
+
+        Parameters
+        ----------
+        parent : yaml.Node or None
+            The collection node that contains this one; None for the document's root.
+        index : object
+            Where the node sits in `parent`: an index, None (a key) or the key's node.
+
+        Returns
+        -------
+        yaml.Node or None
+        """
         event = self.peek_event()
         if isinstance(event, yaml.AliasEvent) and event.anchor in self._open_anchors:
             raise _Limit(f"alias *{event.anchor} refers to a value that contains it", event)
@@ -60,6 +78,23 @@ class SceneLoader(yaml.SafeLoader):
             self._open_anchors.pop()
 
     def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict:
+        """`yaml.constructor.SafeConstructor.construct_mapping`, refusing repeated keys.
+
+        Parameters
+        ----------
+        node : yaml.MappingNode
+        deep : bool
+            Construct the values' contents at once.
+
+        Returns
+        -------
+        dict
+
+        Raises
+        ------
+        yaml.constructor.ConstructorError
+            If a key appears twice (naming the line of its first appearance).
+        """
         if isinstance(node, yaml.MappingNode):
             seen: dict[object, int] = {}
             for key_node, _ in node.value:

@@ -66,6 +66,12 @@ def check_output_path(path: str | os.PathLike, *, overwrite: bool = True) -> boo
         If `path` is a symbolic link, a directory, a FIFO, a socket or a device.
     FileExistsError
         If `path` is a regular file and `overwrite` is False.
+
+    Returns
+    -------
+    bool
+        True if `path` is an existing regular file (to be replaced), False if it
+        does not exist.
     """
     try:
         st = os.lstat(path)
@@ -137,7 +143,22 @@ def atomic_write(
 
 
 def write_text(path: str | os.PathLike, text: str, *, overwrite: bool = True) -> None:
-    """Write `text` (UTF-8, ``\\n`` line ends) to `path` with `atomic_write`."""
+    """Write `text` (UTF-8, ``\\n`` line ends) to `path` with `atomic_write`.
+
+    Parameters
+    ----------
+    path : str or path-like
+    text : str
+    overwrite : bool
+        Whether an existing file may be replaced (default True).
+
+    Raises
+    ------
+    OutputPathError
+        If `path` is a symbolic link, a directory, a FIFO, a socket or a device.
+    FileExistsError
+        If `path` exists and `overwrite` is False.
+    """
     with atomic_write(path, "w", overwrite=overwrite, newline="\n") as fh:
         fh.write(text)
 
@@ -232,7 +253,28 @@ class FileSet:
         return self._stage[parent] / target.name
 
     def write(self, path: str | os.PathLike, writer: Callable[[Path], object]) -> Path:
-        """Have `writer(staged_path)` write the file of the set at `path`; returns `path`."""
+        """Have `writer(staged_path)` write the file of the set at `path`; returns `path`.
+
+        Parameters
+        ----------
+        path : str or path-like
+            One of the set's paths.
+        writer : callable
+            ``writer(staged_path)`` writes the file at the `pathlib.Path` it is given
+            (in the set's temporary folder); its return value is ignored.
+
+        Returns
+        -------
+        Path
+            `path`, as given (not made absolute).
+
+        Raises
+        ------
+        ValueError
+            If `path` is not in the set or was already written.
+        OSError
+            If `writer` left no file.
+        """
         target = Path(path).absolute()
         if target not in self.paths:
             raise ValueError(f"Expected a path of the set {[str(p) for p in self.paths]}, "

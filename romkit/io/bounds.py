@@ -31,7 +31,19 @@ MAX_FRAME_TIME = 60.0
 
 
 def frame_time_problem(frame_time: float) -> str | None:
-    """What is wrong with a frame time in seconds, or None."""
+    """What is wrong with a frame time in seconds, or None.
+
+    Parameters
+    ----------
+    frame_time : float
+        Seconds per frame.
+
+    Returns
+    -------
+    str or None
+        The problem (for an error message), or None if the frame time is positive
+        and within `MIN_FRAME_TIME` to `MAX_FRAME_TIME`.
+    """
     if not np.isfinite(frame_time) or frame_time <= 0:
         return "expected a positive number of seconds"
     if not MIN_FRAME_TIME <= frame_time <= MAX_FRAME_TIME:

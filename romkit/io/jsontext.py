@@ -11,7 +11,21 @@ __all__ = ["first_nonfinite", "json_text"]
 
 def first_nonfinite(obj: Any, path: str = "") -> tuple[str, float] | None:
     """The key path (``winner.cost``, ``candidates[3].terms.density``) and value of the
-    first NaN or infinite float in `obj`, or None if there is none."""
+    first NaN or infinite float in `obj`, or None if there is none.
+
+    Parameters
+    ----------
+    obj : JSON-able
+        Nested dicts, lists and tuples are searched; other values than floats are
+        skipped.
+    path : str
+        The key path of `obj` itself (used by the recursion); ``""`` for the top.
+
+    Returns
+    -------
+    tuple of (str, float) or None
+        The key path (``"<top>"`` for `obj` itself) and the value.
+    """
     if isinstance(obj, float):
         return None if math.isfinite(obj) else (path or "<top>", obj)
     if isinstance(obj, dict):
@@ -37,6 +51,11 @@ def json_text(obj: Any, what: str, **kwargs) -> str:
         What is being written (a file name), for the error message.
     **kwargs
         Passed to `json.dumps` (for example ``indent``).
+
+    Returns
+    -------
+    str
+        The JSON text, ending in a newline.
 
     Raises
     ------

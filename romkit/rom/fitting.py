@@ -195,6 +195,12 @@ def dask_executor(address: str):
     Needs the optional ``[dask]`` extra (``pip install romkit[dask]``); close the client
     when done.
 
+    Parameters
+    ----------
+    address : str
+        The scheduler's address (``romkit fit --scheduler``), e.g.
+        ``"tcp://10.0.0.5:8786"``.
+
     Returns
     -------
     client : dask.distributed.Client

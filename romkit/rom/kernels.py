@@ -218,6 +218,8 @@ def heldout_scores(
     base : ndarray, shape (m, m), optional
         A fixed exponent ``<= 0`` added to every kernel (another factor of a product
         kernel), with its log normaliser `base_log_norm`.
+    base_log_norm : float
+        The log normaliser of the `base` factor, added to every score's kernel.
 
     Returns
     -------

@@ -69,7 +69,7 @@ class ModelHeaderError(ValueError):
 class ArraySpec:
     """What one array of a model file must be.
 
-    Attributes
+    Parameters
     ----------
     kinds : str
         Allowed numpy dtype kinds (``"f"``, ``"i"``, ``"u"``, ``"b"``).
@@ -79,7 +79,10 @@ class ArraySpec:
         ``"finite"``, ``"nonnegative"``, ``"fraction"``, ``"logtable"``, ``"rotation"``,
         ``"cv"`` or ``"any"`` (see `check_values`).
     required : bool
+        Whether the file must hold the array (default True).
     max_len : int
+        The most items of a 1-D array whose `shape` is None (default
+        `MAX_CV_CANDIDATES`).
     alt_shape : tuple of int, or None
         Another accepted shape (``autocorr_time`` of older files: (n, 5)).
     """
@@ -92,7 +95,19 @@ class ArraySpec:
     alt_shape: tuple[int, ...] | None = None
 
     def accepts(self, dims: tuple[int, ...]) -> bool:
-        """Whether an array of shape `dims` fits."""
+        """Whether an array of shape `dims` fits.
+
+        Parameters
+        ----------
+        dims : tuple of int
+            The array's shape, as its ``.npy`` header declares it.
+
+        Returns
+        -------
+        bool
+            `dims` is `shape` or `alt_shape`, or, with no `shape`, one dimension of
+            at most `max_len`.
+        """
         if self.shape is None:
             return len(dims) == 1 and dims[0] <= self.max_len
         return dims in (self.shape, self.alt_shape)
@@ -234,7 +249,20 @@ def check_values(name: str, arr: np.ndarray, spec: ArraySpec) -> str | None:
     Rules: ``finite`` (no NaN or inf); ``nonnegative`` (finite and >= 0); ``fraction``
     (in [0, 1]); ``logtable`` (a log density table: no NaN, no +inf, some finite
     values; -inf is a zero density); ``rotation`` (a proper rotation matrix within
-    1e-6); ``cv`` (no NaN; scores may be -inf); ``any``.
+    1e-6); ``cv`` (no NaN; scores may be -inf); ``any``. Boolean arrays pass every rule.
+
+    Parameters
+    ----------
+    name : str
+        The array's name in the model file (the caller names it in its message).
+    arr : ndarray
+    spec : ArraySpec
+        Its ``rule`` is applied.
+
+    Returns
+    -------
+    str or None
+        The problem, for an error message, or None if the values are fine.
     """
     a = np.asarray(arr)
     if spec.rule == "any" or a.dtype.kind == "b":

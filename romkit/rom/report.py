@@ -59,6 +59,20 @@ def model_report_dict(model: RomModel) -> dict:
     Per joint: samples and the swing and twist bandwidths (concentrations, and the
     spread ``1 / sqrt(kappa)`` in degrees); per DOF: the learnt limits (posterior
     medians, 95% intervals, convergence) beside JARM 1995.
+
+    Parameters
+    ----------
+    model : RomModel
+        A fitted model.
+
+    Returns
+    -------
+    dict
+        ``"takes"``, ``"arm_samples"``, ``"skipped"``, ``"units"``, ``"joints"``
+        (joint -> ``"samples"``, ``"swing_kappa"``, ``"swing_spread_deg"``,
+        ``"twist_nu"``, ``"twist_spread_deg"``) and ``"limits"`` (DOF name ->
+        ``"lower"``, ``"lower_95"``, ``"upper"``, ``"upper_95"``, ``"converged"``,
+        ``"jarm1995"``), None when the model has no learnt limits.
     """
     prov = model.provenance
     takes = prov.get("takes", [])

@@ -52,7 +52,7 @@ BONE_ALIGNED_SHARE = 0.5
 class Calibration:
     """The pose a skeleton's arm geometry and thorax frame are read in.
 
-    Attributes
+    Parameters
     ----------
     frame : int or None
         Frame of the take, None for the rest pose.
@@ -76,7 +76,13 @@ class Calibration:
     bone_aligned: bool = False
 
     def describe(self) -> str:
-        """One line for `romkit info`."""
+        """One line for `romkit info`.
+
+        Returns
+        -------
+        str
+            For example ``"rest pose (no rotation)"`` or ``"frame 0 (given; rest pose)"``.
+        """
         rest = "bone-aligned rest pose" if self.bone_aligned else "rest pose"
         if self.source == "rest pose":
             return f"{rest} (no rotation)"
@@ -84,7 +90,13 @@ class Calibration:
         return f"frame {self.frame} ({how}; {rest})"
 
     def height(self) -> float:
-        """Extent of the pose along its up axis, End Sites included, metres."""
+        """Extent of the pose along its up axis, End Sites included, metres.
+
+        Returns
+        -------
+        float
+            Metres (`up_axis` of the joint and End Site positions).
+        """
         pts = np.concatenate([self.positions, self.end_sites])
         return float(np.ptp(pts[:, up_axis(pts)]))
 
@@ -97,6 +109,14 @@ def is_bone_aligned(skeleton: Skeleton) -> bool:
     at the start of the body along it (within 10% of its extent): at zero rotation
     the legs, the spine and the arms all point along that direction, so the rest
     pose is no T-pose (the limbs point straight up).
+
+    Parameters
+    ----------
+    skeleton : Skeleton
+
+    Returns
+    -------
+    bool
     """
     off = np.concatenate([skeleton.offsets[skeleton.parents >= 0], skeleton.end_site_offsets])
     length = np.linalg.norm(off, axis=-1)
@@ -117,7 +137,18 @@ def is_bone_aligned(skeleton: Skeleton) -> bool:
 
 
 def rest_calibration(skeleton: Skeleton) -> Calibration:
-    """The rest pose as a calibration (identity rotations)."""
+    """The rest pose as a calibration (identity rotations).
+
+    Parameters
+    ----------
+    skeleton : Skeleton
+
+    Returns
+    -------
+    Calibration
+        ``frame`` None, ``source`` ``"rest pose"``, the rest pose's joint and End Site
+        positions in metres, and ``bone_aligned`` from `is_bone_aligned`.
+    """
     joints, es = rest_pose_positions(skeleton)
     rot = np.broadcast_to(np.eye(3), (skeleton.n_joints, 3, 3))
     return Calibration(None, joints, rot, es, "rest pose", is_bone_aligned(skeleton))

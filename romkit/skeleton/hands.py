@@ -27,7 +27,7 @@ DIGITS = ("thumb", "index", "middle", "ring", "little")
 class FingerChain:
     """The last three bones of one digit.
 
-    Attributes
+    Parameters
     ----------
     digit : {"thumb", "index", "middle", "ring", "little"}
     joints : tuple of int, length 3

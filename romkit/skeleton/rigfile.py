@@ -33,7 +33,7 @@ _SIDES = ("left", "right")
 class RigMapping:
     """Joint names per arm role and side, and an optional calibration frame.
 
-    Attributes
+    Parameters
     ----------
     sides : dict of str to dict
         ``"left"`` / ``"right"`` -> role -> joint name (``"twists"`` -> list).
@@ -49,10 +49,28 @@ class RigMapping:
     source: str | None = None
 
     def side(self, side: str) -> dict | None:
-        """The role -> joint mapping of one side, or None (detect it)."""
+        """The role -> joint mapping of one side, or None (detect it).
+
+        Parameters
+        ----------
+        side : {"left", "right"}
+
+        Returns
+        -------
+        dict or None
+            Role -> joint name (``"twists"`` -> list of names), or None if the
+            mapping leaves the side out.
+        """
         return self.sides.get(side)
 
     def where(self) -> str:
+        """The mapping's name for error messages.
+
+        Returns
+        -------
+        str
+            ``"rig file <source>"``, or ``"rig mapping"`` without a `source`.
+        """
         return f"rig file {self.source}" if self.source else "rig mapping"
 
 
@@ -62,6 +80,19 @@ def _fail(where: str, key: str, msg: str) -> ValueError:
 
 def rig_from_dict(data: object, source: str | None = None) -> RigMapping:
     """A `RigMapping` from the parsed contents of a rig file.
+
+    Parameters
+    ----------
+    data : object
+        The parsed YAML: a mapping with optional keys ``left``, ``right`` (role ->
+        joint name; ``shoulder``, ``elbow`` and ``wrist`` required) and
+        ``rest_frame`` (int).
+    source : str, optional
+        The file it was read from, for error messages and `RigMapping.source`.
+
+    Returns
+    -------
+    RigMapping
 
     Raises
     ------
@@ -104,6 +135,17 @@ def rig_from_dict(data: object, source: str | None = None) -> RigMapping:
 
 def load_rig(path: str | os.PathLike | RigMapping | dict | None) -> RigMapping | None:
     """Read a rig file (or pass a `RigMapping` / dict through).
+
+    Parameters
+    ----------
+    path : str, path-like, RigMapping, dict or None
+        A YAML rig file; a `RigMapping` or None is returned as is, a dict is read
+        with `rig_from_dict`.
+
+    Returns
+    -------
+    RigMapping or None
+        None if `path` is None.
 
     Raises
     ------

@@ -143,7 +143,22 @@ def format_summary(summary: TakeSummary, skeleton_names: tuple[str, ...]) -> str
 
 
 def summary_dict(summary: TakeSummary, skeleton_names: tuple[str, ...]) -> dict:
-    """The summary as JSON-able data (`romkit info --json`): SI units, joint names."""
+    """The summary as JSON-able data (`romkit info --json`): SI units, joint names.
+
+    Parameters
+    ----------
+    summary : TakeSummary
+    skeleton_names : tuple of str
+        The take's joint names (``Skeleton.names``), to name the arms' joints.
+
+    Returns
+    -------
+    dict
+        ``"source"``, ``"joints"``, ``"roots"``, ``"channels"``, ``"frames"``,
+        ``"frame_rate_hz"``, ``"duration_s"``, ``"unit"``, ``"metres_per_unit"``,
+        ``"standing_height_m"``, ``"arms"`` (side -> role -> joint name),
+        ``"arm_errors"`` and ``"warnings"``.
+    """
     s = summary
     return {
         "source": s.source,

@@ -330,6 +330,9 @@ def pose_scene_from_motion(
     side : {"left", "right"}
     skeleton : bool
         Include every bone as thin lines (and no torso stub).
+    rig : ArmRig, RigMapping, path or dict, optional
+        An `ArmRig`, or a rig mapping (file) for `arm_rig_from_motion`; by default
+        the arm is detected.
 
     Returns
     -------
