@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import sklearn
 from scipy.special import logsumexp
 from scipy.stats import vonmises, vonmises_fisher
 from sklearn.base import clone
@@ -151,6 +152,9 @@ def test_unfitted_is_sklearns_not_fitted_error():
             est.score_samples(np.array([[0.0, 0.0, 0.0, 1.0]]))
 
 
+OLD_SKLEARN = tuple(int(p) for p in sklearn.__version__.split(".")[:2]) < (1, 9)
+
+
 def _estimators():
     return [
         SphereKDE(cv=3, cv_max_samples=100),
@@ -166,6 +170,10 @@ def test_sklearn_estimator_checks(estimator, check, request):
     reason = SKIPPED_CHECKS[type(estimator).__name__].get(name)
     if reason is not None:
         request.applymarker(pytest.mark.xfail(reason=reason, strict=True))
+    elif name == "check_sample_weights_invariance" and OLD_SKLEARN:
+        # scikit-learn 1.3 feeds this check 2-column data, which no estimator here takes;
+        # it passes (and must) with the newest versions (docs/rom.md).
+        request.applymarker(pytest.mark.xfail(reason="2-column data on old sklearn", strict=False))
     check(estimator)
 
 
