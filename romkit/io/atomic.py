@@ -112,6 +112,11 @@ def atomic_write(
     FileExistsError
         If `path` exists and `overwrite` is False.
 
+    Yields
+    ------
+    file object
+        The open temporary file, to write the new contents to.
+
     Notes
     -----
     If the block raises, the temporary file is removed and `path` is untouched.
