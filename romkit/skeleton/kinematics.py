@@ -9,6 +9,7 @@ over the tree's depth levels (so over joints), never over frames.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -96,7 +97,7 @@ def matrices_from_euler_cm(angles_deg: np.ndarray, order: str) -> list[list]:
     """
     rad = np.deg2rad(angles_deg)
     c, s = np.cos(rad), np.sin(rad)
-    out = None
+    out: Any = None
     for k, axis in enumerate(order):
         e = _elementary(_AXES[axis], c[k], s[k], -s[k])
         out = e if out is None else _sym_matmul(out, e)

@@ -112,6 +112,7 @@ class Motion:
     ) -> None:
         sk = skeleton
         q: np.ndarray | EulerChannels
+        shape: tuple[int, ...]
         if isinstance(quaternions, EulerChannels):
             q = quaternions
             shape = q.shape

@@ -5,6 +5,7 @@ from __future__ import annotations
 import logging
 import os
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -40,7 +41,7 @@ def write_rom_render(
 
     if joint not in model.densities_:
         raise ValueError(f"--joint: expected one of {list(model.all_joints)}, got {joint!r}")
-    draw = plot_rom_volume if volume else plot_swing_density
+    draw: Any = plot_rom_volume if volume else plot_swing_density
     plotter = draw(model, joint, window_size=window_size)
     try:
         return save_png(plotter, path)
