@@ -21,7 +21,11 @@ from rerig import rerig, with_rest_frame
 
 from romkit.arm.ik import REFERENCE_AXIS, SINGULAR_AXIS, swivel_reference
 from romkit.arm.swivel_predict import recorded_swivel
-from romkit.arm.take import arm_angles_from_motion, arm_rig_from_motion
+from romkit.arm.take import (
+    arm_angles_from_motion,
+    arm_rig_from_motion,
+    arm_trajectory_from_motion,
+)
 from romkit.io.reader import read_motion
 from romkit.skeleton.arms import find_arm
 from romkit.skeleton.kinematics import forward_kinematics
@@ -117,12 +121,10 @@ ASF_RENAMED_REASON = (
     "ASF wrist bones have length: without the 'wrist' names, structure alone picks a "
     "different wrist joint, so phi differs by ~0.2 rad (the angles agree; issue 10, open)"
 )
-#: subject 3 trial 2, left arm: phi steps of 17-43 deg at frames 23-25 where the elbow's
-#: motion explains 0-7 deg, seen after the hand-joint/thorax merge.
-JUMP_REASON = (
-    "03_02 left arm: phi steps beyond the elbow-motion bound at frames 23-25 after the "
-    "hand-joint/thorax change (issue 10, open)"
-)
+#: The elbow closer than this (metres) to the shoulder-wrist axis: phi is undefined (a
+#: straight arm; in the opening T-pose of cmu/subject03/03_02.amc the elbow is 2e-16 m
+#: off the axis, so phi there is rounding noise and jumps by up to 173 deg).
+UNDEFINED_RADIUS = 1e-9
 
 
 def wrap(a: np.ndarray) -> np.ndarray:
@@ -191,11 +193,18 @@ def _cases() -> list:
     return out
 
 
+def _relative(motion, side: str, rig) -> np.ndarray:
+    """Upper arm, forearm and hand rotations relative to the thorax, (n_frames, 3, 3, 3)."""
+    traj = arm_trajectory_from_motion(motion, side, rig=rig)
+    return np.swapaxes(traj.thorax, -1, -2)[:, None] @ traj.segments
+
+
 @functools.cache
-def _measured(rel: str, side: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _measured(rel: str, side: str) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     m = _sample(rel)
-    rec = recorded_swivel(m, side)
-    return arm_angles_from_motion(m, side), rec.phi, rec.radius
+    rig = arm_rig_from_motion(m, side)
+    rec = recorded_swivel(m, side, rig=rig)
+    return arm_angles_from_motion(m, side, rig=rig), rec.phi, rec.radius, _relative(m, side, rig)
 
 
 @pytest.mark.parametrize(("rel", "variant"), _cases())
@@ -203,18 +212,24 @@ def test_rerigged_take_has_the_same_arm_angles_and_swivel(rel, variant, tmp_path
     r = _rerig(rel, variant, tmp_path)
     sk = _sample(rel).skeleton
     for side in SIDES:
-        v, phi, radius = _measured(rel, side)
+        v, phi, radius, rel_rot = _measured(rel, side)
         if variant == "renamed" and rel in NEEDS_MAPPING:
             names = find_arm(sk, side).names(sk)
             mapping = {role: r.names[name] for role, name in names.items() if name is not None}
             chain = find_arm(r.motion.skeleton, side, mapping=mapping)
-            rig = arm_rig_from_motion(r.motion, side, chain=chain)
-            v_r = arm_angles_from_motion(r.motion, side, rig=rig)
-            phi_r = recorded_swivel(r.motion, side, rig=rig).phi
+            rig_r = arm_rig_from_motion(r.motion, side, chain=chain)
         else:
-            v_r = arm_angles_from_motion(r.motion, side)
-            phi_r = recorded_swivel(r.motion, side).phi
-        np.testing.assert_allclose(wrap(v_r - v), 0.0, atol=1e-6, err_msg=side)
+            rig_r = arm_rig_from_motion(r.motion, side)
+        v_r = arm_angles_from_motion(r.motion, side, rig=rig_r)
+        phi_r = recorded_swivel(r.motion, side, rig=rig_r).phi
+        # The segment rotations (relative to the thorax) agree everywhere; the angles
+        # too, except within 0.06 deg of the shoulder's gimbal lock (cos v1 = 0, the
+        # humerus along the thorax's lateral axis, as in a T-pose), where only v0 -+ v2
+        # is defined.
+        np.testing.assert_allclose(_relative(r.motion, side, rig_r), rel_rot, atol=1e-6)
+        free = np.abs(np.cos(v[:, 1])) > 1e-3
+        assert free.mean() > 0.5, side
+        np.testing.assert_allclose(wrap(v_r - v)[free], 0.0, atol=1e-6, err_msg=side)
         # phi is undefined with the elbow on the shoulder-wrist axis (straight arm, the
         # rest frame): compare where the elbow is over 1 cm off it (error ~ 1e-10 m / r)
         off = radius > 0.01
@@ -250,20 +265,13 @@ def _phi_step_bound(arm, elbow, wrist):
     return de_perp / r_min + (a_max / r_min + np.tan(theta / 2)) * dn
 
 
-@pytest.mark.parametrize(
-    "rel",
-    [
-        pytest.param(t, marks=pytest.mark.xfail(reason=JUMP_REASON, strict=True))
-        if t == "cmu/subject03/03_02.amc"
-        else t
-        for t in ARM_TAKES
-    ],
-)
+@pytest.mark.parametrize("rel", ARM_TAKES)
 def test_swivel_has_no_jump_the_elbow_motion_does_not_explain(rel):
     # Every consecutive pair of frames of the whole take. The first-order bound holds to
     # within 2% for the second-order terms of a finite step (measured: at most 0.998 of
     # it over all these takes, the old blended reference up to 6.3 times it) and 1e-9 rad
-    # for rounding where nothing moves.
+    # for rounding where nothing moves. Pairs with the elbow on the axis (within
+    # `UNDEFINED_RADIUS`: phi undefined) are left out.
     m = _take(rel)
     for side in SIDES:
         rec = recorded_swivel(m, side)
@@ -273,7 +281,9 @@ def test_swivel_has_no_jump_the_elbow_motion_does_not_explain(rel):
         n = rec.arm.points_to_side(rec.pose.position)
         n /= np.linalg.norm(n, axis=-1, keepdims=True)
         assert np.degrees(np.arccos(np.max(n @ SINGULAR_AXIS))) > 60.0, side
-        bad = np.flatnonzero(jump > 1.02 * bound + 1e-9)
+        defined = np.minimum(rec.radius[1:], rec.radius[:-1]) > UNDEFINED_RADIUS
+        assert defined.mean() > 0.9, side
+        bad = np.flatnonzero((jump > 1.02 * bound + 1e-9) & defined)
         assert bad.size == 0, (
             f"{side}: phi jumps {np.degrees(jump[bad[:3]])} deg at frames {bad[:3]}, "
             f"motion explains {np.degrees(bound[bad[:3]])} deg"

@@ -22,7 +22,6 @@ Rest-pose assumptions (documented in docs/conventions.md):
 from __future__ import annotations
 
 import os
-import re
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -153,18 +152,23 @@ def _thorax_at(
     return thorax_from_directions(up, left)
 
 
-_INDEX = re.compile(r"index", re.I)
-_PINKY = re.compile(r"(pinky|little)", re.I)
+def _palm_across(skeleton: Skeleton, hand: int, joints: np.ndarray) -> np.ndarray | None:
+    """Little-to-index finger base direction across the palm (ulnar to radial), if any.
 
-
-def _finger_spread(skeleton: Skeleton, hand: int, joints: np.ndarray) -> np.ndarray | None:
-    """Pinky-to-index direction across the palm (ulnar to radial), if the hand has both."""
-    kids = skeleton.children(hand)
-    index = [k for k in kids if _INDEX.search(skeleton.names[k].split(":")[-1])]
-    pinky = [k for k in kids if _PINKY.search(skeleton.names[k].split(":")[-1])]
-    if len(index) != 1 or len(pinky) != 1:
+    The digits are the hand joint's children with children of their own (at least
+    four). Told by structure, not names: the thumb's base is the one nearest the hand
+    joint (the thumb starts at the carpus); of the others the index finger's base is
+    the nearest to the thumb's and the little finger's the farthest. Only distances
+    between joints of one hand are used, so rest rotations and names change nothing.
+    """
+    kids = [k for k in skeleton.children(hand) if skeleton.children(k)]
+    if len(kids) < 4:
         return None
-    d = joints[index[0]] - joints[pinky[0]]
+    thumb = min(kids, key=lambda k: float(np.linalg.norm(skeleton.offsets[k])))
+    others = sorted(
+        (k for k in kids if k != thumb), key=lambda k: np.linalg.norm(joints[k] - joints[thumb])
+    )
+    d = joints[others[0]] - joints[others[-1]]
     return d if np.linalg.norm(d) > 0 else None
 
 
@@ -242,8 +246,8 @@ def arm_rig_from_skeleton(
     else:
         d_ha = d_fo
     frames = _segment_frames(d_up, d_fo, d_ha, twist)
-    spread = _finger_spread(skeleton, hand, joints)
-    if spread is not None and cal.source != "rest pose":
+    spread = _palm_across(skeleton, hand, joints)
+    if spread is not None:
         frames[2] = _hand_frame(d_ha, side_dir(spread))
     seg_world = thorax @ mirror_rotations(frames, side)
     carriers = (arm.shoulder, arm.elbow, hand)

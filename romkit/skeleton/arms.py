@@ -138,9 +138,15 @@ class _Geometry:
         self.height = float(np.ptp(pts, axis=0).max()) or 1.0
         self.low = float(pts[:, self.up].min())
 
-    def is_twist(self, j: int, child: int | None) -> bool:
-        """Whether joint `j` is a twist joint (by name, or by only rotating about its bone)."""
-        if _TWIST.search(self.sk.names[j].split(":")[-1]):
+    def is_twist(self, j: int, child: int | None, *, by_name: bool = True) -> bool:
+        """Whether joint `j` is a twist joint (by name, or by only rotating about its bone).
+
+        By motion: over the take, the bone `j` -> `child` keeps its direction in the
+        parent's frame while `j` turns relative to its parent. Both are measured
+        against the take's first frame, so a constant rest rotation of any joint (a
+        rig change) does not change the answer.
+        """
+        if by_name and self.named_twist(j):
             return True
         if self.motion is None or child is None or self.motion.n_frames < 2:
             return False
@@ -148,12 +154,17 @@ class _Geometry:
             bone = self.sk.offsets[child]
             bone = bone / (np.linalg.norm(bone) or 1.0)
             q = np.asarray(self.motion.joint_quaternions(j), dtype=float)
-            q = q / np.linalg.norm(q, axis=-1, keepdims=True)
-            moved = np.linalg.norm(matrix_from_quat(q) @ bone - bone, axis=-1).max()
-            # rotation angle 2 atan2(|v|, |w|), scalar-last quaternions
-            turned = (2 * np.arctan2(np.linalg.norm(q[:, :3], axis=-1), np.abs(q[:, 3]))).max()
-            self._twist[j] = bool(turned > 1e-3 and moved < 1e-6)
+            L = matrix_from_quat(q / np.linalg.norm(q, axis=-1, keepdims=True))
+            d = L @ bone  # the bone in the parent's frame, per frame
+            moved = np.linalg.norm(d - d[0], axis=-1).max()
+            rel = np.swapaxes(L[:1], -1, -2) @ L  # turn since the first frame
+            cos = np.clip((np.trace(rel, axis1=-2, axis2=-1) - 1.0) / 2.0, -1.0, 1.0)
+            self._twist[j] = bool(np.arccos(cos).max() > 1e-3 and moved < 1e-6)
         return self._twist[j]
+
+    def named_twist(self, j: int) -> bool:
+        """Whether joint `j` is named like a twist joint (``Twist``, ``Roll``)."""
+        return bool(_TWIST.search(self.sk.names[j].split(":")[-1]))
 
     def farthest_path(self, start: int) -> tuple[list[int], int | None]:
         """Joint path from `start` to its farthest descendant point, and the End Site ending it."""
@@ -203,19 +214,35 @@ class _Geometry:
         return out
 
 
+def _pair_ok(g: _Geometry, upper: float, fore: float) -> bool:
+    """Whether two bone lengths look like an upper arm and a forearm."""
+    return 0.5 <= upper / fore <= 2.0 and upper + fore > 0.2 * g.height
+
+
 def _merge_twists(g: _Geometry, bones: list, thorax: int) -> tuple[list, list[int]]:
-    """Join bones split by a twist joint inside a segment (a roll joint on the bone's line)."""
+    """Join bones split by a twist joint inside a segment (a roll joint on the bone's line).
+
+    A joint named like a twist joint is always joined; one that is a twist joint by its
+    motion only where the segment needs it: not when the bone it ends already forms an
+    upper arm and forearm pair with the bone before (ASF ``lwrist``, at the forearm's
+    end, only carries the forearm's twist), so names change nothing.
+    """
     if not bones:
         return [], []
     out, inside = [bones[0]], []
     for b in bones[1:]:
         s, e, length = out[-1]
-        named_wrist = e is not None and _WRIST.search(g.sk.names[e].split(":")[-1])
-        if s != thorax and e is not None and not named_wrist and b[0] == e and g.is_twist(e, b[1]):
+        if s != thorax and e is not None and b[0] == e and g.is_twist(e, b[1]):
             d0 = g.joints[e] - g.joints[s]
             d1 = (g.joints[b[1]] if b[1] is not None else g.joints[e]) - g.joints[e]
             cos = float(d0 @ d1) / (np.linalg.norm(d0) * np.linalg.norm(d1) or 1.0)
-            if cos > np.cos(np.radians(10.0)):
+            ends_pair = (
+                len(out) >= 2
+                and out[-2][0] != thorax
+                and not g.is_twist(s, e)
+                and _pair_ok(g, out[-2][2], length)
+            )
+            if cos > np.cos(np.radians(10.0)) and (g.named_twist(e) or not ends_pair):
                 out[-1] = (s, b[1], length + b[2])
                 inside.append(e)
                 continue
@@ -229,14 +256,16 @@ def _arm_from_branch(
     path, end_site = g.farthest_path(start)
     # Include the thorax -> branch-start bone so a clavicle starting at the thorax is seen.
     bones, inside = _merge_twists(g, g.bones([thorax, *path], end_site), thorax)
+    nxt = dict(zip(path[:-1], path[1:], strict=True))
     valid: list[int] = []
     wrists: dict[int, int] = {}  # the forearm's end joint of each valid pair
     for i in range(len(bones) - 1):
         (s, _, l_up), (_, w, l_fore) = bones[i], bones[i + 1]
         if s == thorax or w is None:
             continue
-        if 0.5 <= l_up / l_fore <= 2.0 and l_up + l_fore > 0.2 * g.height:
-            valid.append(i)
+        elbow = bones[i + 1][0]
+        if _pair_ok(g, l_up, l_fore) and not g.is_twist(elbow, nxt.get(elbow)):
+            valid.append(i)  # an elbow flexes: it is never a twist joint
             wrists[i] = w
     if not valid:
         return None, "no pair of upper-arm and forearm bones of similar length"
@@ -264,7 +293,7 @@ def _arm_from_branch(
     for j in range(g.sk.n_joints):
         p = int(g.sk.parents[j])
         if p in on_chain and j not in on_chain and j not in twists and p != stop:
-            if _TWIST.search(g.sk.names[j].split(":")[-1]):
+            if g.named_twist(j):
                 twists.append(j)
     arm = ArmChain(side, shoulder, elbow, wrist, clavicle, thorax, hand_end, hand_es, hand)
     return replace(arm, twists=tuple(twists)), ""

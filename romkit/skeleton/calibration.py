@@ -32,10 +32,13 @@ from romkit.skeleton.model import Skeleton
 from romkit.skeleton.motion import Motion
 
 __all__ = [
+    "MAX_ABDUCTION",
     "MAX_ELBOW_FLEXION",
     "MAX_OUT_OF_PLANE",
     "Calibration",
     "calibration_from_motion",
+    "calibration_scores",
+    "find_calibration_frame",
     "is_bone_aligned",
     "rest_calibration",
 ]
@@ -44,6 +47,8 @@ __all__ = [
 MAX_ELBOW_FLEXION = 20.0
 #: ... and both upper arms this close to the plane of the shoulders and the spine (deg).
 MAX_OUT_OF_PLANE = 25.0
+#: ... and neither upper arm raised more than this from the spine's down direction (deg).
+MAX_ABDUCTION = 120.0
 #: A rest pose is bone-aligned when this share of its bone length points one way.
 BONE_ALIGNED_SHARE = 0.5
 
@@ -154,16 +159,12 @@ def rest_calibration(skeleton: Skeleton) -> Calibration:
     return Calibration(None, joints, rot, es, "rest pose", is_bone_aligned(skeleton))
 
 
-def _frame_calibration(pose: Pose, frame: int, source: str, aligned: bool) -> Calibration:
-    es = pose.end_sites[frame] if pose.end_sites.shape[1] else np.zeros((0, 3))
-    assert pose.rotations is not None  # poses given here have rotations
+def _frame_calibration(motion: Motion, frame: int, source: str, aligned: bool) -> Calibration:
+    sub = forward_kinematics(motion[frame : frame + 1], end_sites=True)
+    es = sub.end_sites[0] if sub.end_sites.shape[1] else np.zeros((0, 3))
+    assert sub.rotations is not None  # forward_kinematics computes them by default
     return Calibration(
-        int(frame),
-        np.array(pose.positions[frame]),
-        np.array(pose.rotations[frame]),
-        np.array(es),
-        source,
-        aligned,
+        int(frame), np.array(sub.positions[0]), np.array(sub.rotations[0]), es, source, aligned
     )
 
 
@@ -187,7 +188,7 @@ def calibration_from_motion(
     rest_frame : int, optional
         A frame to use, given by the user (negative counts from the end).
     pose : Pose, optional
-        The take's forward kinematics (with rotations), if already computed.
+        The take's forward kinematics, if already computed (positions suffice).
 
     Returns
     -------
@@ -206,49 +207,120 @@ def calibration_from_motion(
                 f"Expected `rest_frame` in [0, {n}) for {motion.source or 'the take'}, "
                 f"got {rest_frame}"
             )
-        f = int(rest_frame) % n
-        if pose is None or pose.end_sites.shape[1] != motion.skeleton.end_site_parents.size:
-            sub = forward_kinematics(motion[f : f + 1], end_sites=True)
-            cal = _frame_calibration(sub, 0, "given", aligned)
-            return Calibration(f, *(cal.positions, cal.rotations, cal.end_sites), "given", aligned)
-        return _frame_calibration(pose, f, "given", aligned)
-    if not aligned or motion.n_frames == 0:
-        return rest_calibration(motion.skeleton)
-    found = find_calibration_frame(motion, pose=pose)
-    if found is None:
-        return rest_calibration(motion.skeleton)
-    return found
+        return _frame_calibration(motion, int(rest_frame) % n, "given", aligned)
+    rest = rest_calibration(motion.skeleton)
+    if motion.n_frames == 0:
+        return rest
+    found = find_calibration_frame(motion, pose=pose, rest=rest)
+    return rest if found is None else found
 
 
-def find_calibration_frame(motion: Motion, *, pose: Pose | None = None) -> Calibration | None:
-    """The take's most T/A-pose-like frame, if one is close enough (see the module notes)."""
+def _arm_pair(motion: Motion, points: tuple[np.ndarray, np.ndarray]):
+    """Left and right arm chains detected in a pose (joint and End Site positions), or None."""
     from romkit.skeleton.arms import find_arms
 
-    if pose is None or pose.end_sites.shape[1] != motion.skeleton.end_site_parents.size:
-        pose = forward_kinematics(motion, end_sites=True)
-    pts = np.concatenate([pose.positions, pose.end_sites], axis=1)
-    # Find the arms in the most upright frame (largest extent along the up axis).
-    ax = up_axis(pts[0])
-    f0 = int(np.argmax(np.ptp(pts[:, :, ax], axis=1)))
-    probe = _frame_calibration(pose, f0, "found", True)
-    arms = find_arms(motion.skeleton, calibration=probe)
-    by_side = {a.side: a for a in arms}
+    cal = Calibration(None, points[0], np.empty((0, 3, 3)), points[1], "found")
+    by_side = {a.side: a for a in find_arms(motion.skeleton, calibration=cal, motion=motion)}
     if set(by_side) != {"left", "right"}:
         return None
-    pair = [by_side["left"], by_side["right"]]
-    root = int(motion.skeleton.ancestors(pair[0].thorax)[-1])
-    p = pose.positions
+    return by_side["left"], by_side["right"]
+
+
+def calibration_scores(skeleton: Skeleton, positions: np.ndarray, pair) -> np.ndarray:
+    """How far each pose is from a T-pose, an A-pose or the anatomical position.
+
+    Parameters
+    ----------
+    skeleton : Skeleton
+    positions : ndarray, shape (n, n_joints, 3)
+        World joint positions of the poses.
+    pair : (ArmChain, ArmChain)
+        The left and right arms.
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        The largest over both arms of elbow flexion / `MAX_ELBOW_FLEXION` and the upper
+        arm's angle from the plane of the shoulders and the spine / `MAX_OUT_OF_PLANE`;
+        infinite where an upper arm is raised more than `MAX_ABDUCTION` degrees from the
+        spine's down direction (arms overhead, as in a bone-aligned rest pose) or the
+        trunk is degenerate. A pose is a calibration pose when its score is at most 1.
+    """
+    p = positions
+    root = int([pair[0].thorax, *skeleton.ancestors(pair[0].thorax)][-1])
     mid = 0.5 * (p[:, pair[0].shoulder] + p[:, pair[1].shoulder])
     left = p[:, pair[0].shoulder] - p[:, pair[1].shoulder]
-    normal = np.cross(left, mid - p[:, root])
-    normal /= np.maximum(np.linalg.norm(normal, axis=-1, keepdims=True), 1e-12)
-    score = np.zeros(motion.n_frames)
+    spine = mid - p[:, root]
+    normal = np.cross(left, spine)
+    size = np.linalg.norm(normal, axis=-1)
+    score = np.where(size > 1e-9 * np.maximum(np.sum(spine * spine, axis=-1), 1e-300), 0.0, np.inf)
+    normal = normal / np.maximum(size, 1e-300)[:, None]
     for a in pair:
         upper = p[:, a.elbow] - p[:, a.shoulder]
         flex = _angle(upper, p[:, a.wrist] - p[:, a.elbow])
         out = np.abs(90.0 - _angle(upper, normal))
-        score = np.maximum(score, np.maximum(flex / MAX_ELBOW_FLEXION, out / MAX_OUT_OF_PLANE))
-    best = int(np.argmin(score))
-    if score[best] > 1.0:
+        raised = _angle(upper, -spine) > MAX_ABDUCTION
+        arm = np.maximum(flex / MAX_ELBOW_FLEXION, out / MAX_OUT_OF_PLANE)
+        score = np.maximum(score, np.where(raised, np.inf, arm))
+    return score
+
+
+def find_calibration_frame(
+    motion: Motion, *, pose: Pose | None = None, rest: Calibration | None = None
+) -> Calibration | None:
+    """The take's most T/A-pose-like frame, if it beats the rest pose (see the module notes).
+
+    Parameters
+    ----------
+    motion : Motion
+    pose : Pose, optional
+        The take's forward kinematics, if already computed (positions suffice).
+    rest : Calibration, optional
+        The rest pose, a candidate too; `rest_calibration` by default.
+
+    Returns
+    -------
+    Calibration or None
+        The frame (``source`` ``"found"``), or None when the rest pose scores at least
+        as well (`calibration_scores`) or no frame scores at most 1.
+    """
+    sk = motion.skeleton
+    rest = rest_calibration(sk) if rest is None else rest
+    aligned = rest.bone_aligned
+    if pose is None or pose.positions.shape[0] != motion.n_frames:
+        pose = forward_kinematics(motion, rotations=False)
+    p = pose.positions
+    pair = _arm_pair(motion, (rest.positions, rest.end_sites))
+    s_rest = np.inf
+    if pair is not None:
+        s_rest = float(calibration_scores(sk, rest.positions[None], pair)[0])
+    if not s_rest <= 1.0:
+        # Find the arms in probe frames (the most upright one, with the largest extent
+        # along the up axis, and eight spread over the take); keep the arms under which
+        # some frame scores best.
+        ax = up_axis(p[0])
+        probes = [int(np.argmax(np.ptp(p[:, :, ax], axis=1)))]
+        probes += [int(f) for f in np.linspace(0, motion.n_frames - 1, 8).round()]
+        pair, best_score = None, np.inf
+        for f in dict.fromkeys(probes):
+            probe = _frame_calibration(motion, f, "found", aligned)
+            cand = _arm_pair(motion, (probe.positions, probe.end_sites))
+            if cand is not None:
+                top = float(calibration_scores(sk, p, cand).min())
+                if pair is None or top < best_score:
+                    pair, best_score = cand, top
+    if pair is None:
         return None
-    return _frame_calibration(pose, best, "found", True)
+    # The arms found in the best frame score the frames again, until they agree
+    # (the arms seen in the rest pose and in a frame of the same pose are the same).
+    for _ in range(3):
+        score = calibration_scores(sk, p, pair)
+        best = int(np.argmin(score))
+        if not score[best] < s_rest or score[best] > 1.0:
+            return None
+        cal = _frame_calibration(motion, best, "found", aligned)
+        again = _arm_pair(motion, (cal.positions, cal.end_sites))
+        if again is None or again == pair:
+            break
+        pair = again
+    return cal
