@@ -214,6 +214,11 @@ class _Geometry:
         return out
 
 
+#: A twist joint found by its motion inside a straight bone is a roll joint (joined into
+#: the segment) when the bone after it is at least this share of the bone before it.
+ROLL_SPLIT = 0.7
+
+
 def _pair_ok(g: _Geometry, upper: float, fore: float) -> bool:
     """Whether two bone lengths look like an upper arm and a forearm."""
     return 0.5 <= upper / fore <= 2.0 and upper + fore > 0.2 * g.height
@@ -223,9 +228,11 @@ def _merge_twists(g: _Geometry, bones: list, thorax: int) -> tuple[list, list[in
     """Join bones split by a twist joint inside a segment (a roll joint on the bone's line).
 
     A joint named like a twist joint is always joined; one that is a twist joint by its
-    motion only where the segment needs it: not when the bone it ends already forms an
-    upper arm and forearm pair with the bone before (ASF ``lwrist``, at the forearm's
-    end, only carries the forearm's twist), so names change nothing.
+    motion only when it sits like a roll joint, near the middle of the joined bone: the
+    bone after it at least `ROLL_SPLIT` times as long as the one before. A twist joint
+    closer to the segment's end is the end (ASF ``lwrist``, two thirds down the forearm
+    and its bone to ``lhand`` half the radius, carries the forearm's twist: the wrist),
+    so names change nothing.
     """
     if not bones:
         return [], []
@@ -236,13 +243,8 @@ def _merge_twists(g: _Geometry, bones: list, thorax: int) -> tuple[list, list[in
             d0 = g.joints[e] - g.joints[s]
             d1 = (g.joints[b[1]] if b[1] is not None else g.joints[e]) - g.joints[e]
             cos = float(d0 @ d1) / (np.linalg.norm(d0) * np.linalg.norm(d1) or 1.0)
-            ends_pair = (
-                len(out) >= 2
-                and out[-2][0] != thorax
-                and not g.is_twist(s, e)
-                and _pair_ok(g, out[-2][2], length)
-            )
-            if cos > np.cos(np.radians(10.0)) and (g.named_twist(e) or not ends_pair):
+            roll = b[2] >= ROLL_SPLIT * length
+            if cos > np.cos(np.radians(10.0)) and (g.named_twist(e) or roll):
                 out[-1] = (s, b[1], length + b[2])
                 inside.append(e)
                 continue

@@ -34,6 +34,7 @@ from romkit.skeleton.motion import Motion
 __all__ = [
     "MAX_ABDUCTION",
     "MAX_ELBOW_FLEXION",
+    "MIN_SPINE",
     "MAX_OUT_OF_PLANE",
     "Calibration",
     "calibration_from_motion",
@@ -49,6 +50,8 @@ MAX_ELBOW_FLEXION = 20.0
 MAX_OUT_OF_PLANE = 25.0
 #: ... and neither upper arm raised more than this from the spine's down direction (deg).
 MAX_ABDUCTION = 120.0
+#: ... and a spine (root to the shoulders' midpoint) at least this many upper arms long.
+MIN_SPINE = 0.75
 #: A rest pose is bone-aligned when this share of its bone length points one way.
 BONE_ALIGNED_SHARE = 0.5
 
@@ -243,8 +246,9 @@ def calibration_scores(skeleton: Skeleton, positions: np.ndarray, pair) -> np.nd
         The largest over both arms of elbow flexion / `MAX_ELBOW_FLEXION` and the upper
         arm's angle from the plane of the shoulders and the spine / `MAX_OUT_OF_PLANE`;
         infinite where an upper arm is raised more than `MAX_ABDUCTION` degrees from the
-        spine's down direction (arms overhead, as in a bone-aligned rest pose) or the
-        trunk is degenerate. A pose is a calibration pose when its score is at most 1.
+        spine's down direction (arms overhead, as in a bone-aligned rest pose), the
+        spine (root to the shoulders' midpoint) is shorter than `MIN_SPINE` upper arms
+        (legs taken for arms) or the trunk is degenerate. A pose is a calibration pose when its score is at most 1.
     """
     p = positions
     root = int([pair[0].thorax, *skeleton.ancestors(pair[0].thorax)][-1])
@@ -255,8 +259,11 @@ def calibration_scores(skeleton: Skeleton, positions: np.ndarray, pair) -> np.nd
     size = np.linalg.norm(normal, axis=-1)
     score = np.where(size > 1e-9 * np.maximum(np.sum(spine * spine, axis=-1), 1e-300), 0.0, np.inf)
     normal = normal / np.maximum(size, 1e-300)[:, None]
+    spine_length = np.linalg.norm(spine, axis=-1)
     for a in pair:
         upper = p[:, a.elbow] - p[:, a.shoulder]
+        short = spine_length < MIN_SPINE * np.linalg.norm(upper, axis=-1)
+        score = np.where(short, np.inf, score)
         flex = _angle(upper, p[:, a.wrist] - p[:, a.elbow])
         out = np.abs(90.0 - _angle(upper, normal))
         raised = _angle(upper, -spine) > MAX_ABDUCTION
@@ -292,7 +299,7 @@ def find_calibration_frame(
     p = pose.positions
     pair = _arm_pair(motion, (rest.positions, rest.end_sites))
     s_rest = np.inf
-    if pair is not None:
+    if pair is not None and not aligned:  # a bone-aligned rest pose has its arms up
         s_rest = float(calibration_scores(sk, rest.positions[None], pair)[0])
     if not s_rest <= 1.0:
         # Find the arms in probe frames (the most upright one, with the largest extent
