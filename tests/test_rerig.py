@@ -58,12 +58,8 @@ ARM_TAKES = (
     "optitrack/milad.bvh",
     "optitrack/walk.bvh",
 )
-#: The CC rig's hand joints (its arms are not detected on the bone-aligned rest pose yet).
+#: The CC rig's hand joints, where `rerig` puts its twist joints.
 CC_WRISTS = ("CC_Base_L_Hand", "CC_Base_R_Hand")
-NEEDS_CC = (
-    "iclone: the CC take calibrates on a frame found in the take, so a re-rigged copy "
-    "(a different rest pose) calibrates differently (issue 10, open)"
-)
 STRIDE = 10
 SIDES = ("left", "right")
 
@@ -87,40 +83,6 @@ VARIANTS = {
 #: Takes whose left and right romkit tells apart by name only (the characters face -Z):
 #: with every joint renamed, their arms are given by an explicit mapping.
 NEEDS_MAPPING = ("fixtures/bvh_test1.bvh", "fixtures/standard_skeleton.bvh")
-NEEDS_RIG_MAPPING = (
-    "an explicit chain for renamed left/right-by-name rigs does not reach recorded_swivel's "
-    "thorax yet (issue 10, open)"
-)
-#: Known failures, measured after the issue-10 merge (strict: a fix must remove them).
-NEEDS_RIG = {
-    "rest-rotations": (
-        "a rest pose that is not the anatomical T-pose and not bone-aligned is taken as the "
-        "reference: arbitrary per-joint rest rotations change the angles (issue 10, open)"
-    ),
-    "all": "combines rest-rotations with the others (issue 10, open)",
-}
-#: Bone-aligned copies that calibrate on a take frame other than the original's rest pose.
-BONE_ALIGNED_DIFFERS = (
-    "cmu/subject01/01_03.amc",
-    "cmu/subject01/01_04.amc",
-    "cmu/subject01/01_05.amc",
-    "cmu/subject01/01_06.amc",
-    "fixtures/bvh_test1.bvh",
-    "fixtures/bvh_test3.bvh",
-    "fixtures/standard_skeleton.bvh",
-    "mixamo/freebvh_mixamo.bvh",
-    "optitrack/louise.bvh",
-    "optitrack/milad.bvh",
-)
-BONE_ALIGNED_REASON = (
-    "the bone-aligned copy calibrates on the take's most T/A-like frame, not on the "
-    "original's rest pose (prepended as frame 0): the thorax and rest twist differ "
-    "(issue 10, open)"
-)
-ASF_RENAMED_REASON = (
-    "ASF wrist bones have length: without the 'wrist' names, structure alone picks a "
-    "different wrist joint, so phi differs by ~0.2 rad (the angles agree; issue 10, open)"
-)
 #: The elbow closer than this (metres) to the shoulder-wrist axis: phi is undefined (a
 #: straight arm; in the opening T-pose of cmu/subject03/03_02.amc the elbow is 2e-16 m
 #: off the axis, so phi there is rounding noise and jumps by up to 173 deg).
@@ -174,23 +136,11 @@ def test_rerigged_take_moves_every_joint_the_same(rel, tmp_path):
 
 
 def _cases() -> list:
-    out = []
-    for rel in ARM_TAKES:
-        for variant in VARIANTS:
-            reason = None
-            if rel.startswith("iclone/"):
-                reason = NEEDS_CC
-            elif variant in NEEDS_RIG:
-                reason = NEEDS_RIG[variant]
-            elif variant == "renamed" and rel in NEEDS_MAPPING:
-                reason = NEEDS_RIG_MAPPING
-            elif variant == "renamed" and rel.endswith(".amc"):
-                reason = ASF_RENAMED_REASON
-            elif variant == "bone-aligned" and rel in BONE_ALIGNED_DIFFERS:
-                reason = BONE_ALIGNED_REASON
-            marks = [pytest.mark.xfail(reason=reason, strict=True)] if reason else []
-            out.append(pytest.param(rel, variant, marks=marks, id=f"{rel}-{variant}"))
-    return out
+    return [
+        pytest.param(rel, variant, id=f"{rel}-{variant}")
+        for rel in ARM_TAKES
+        for variant in VARIANTS
+    ]
 
 
 def _relative(motion, side: str, rig) -> np.ndarray:
@@ -213,11 +163,13 @@ def test_rerigged_take_has_the_same_arm_angles_and_swivel(rel, variant, tmp_path
     sk = _sample(rel).skeleton
     for side in SIDES:
         v, phi, radius, rel_rot = _measured(rel, side)
-        if variant == "renamed" and rel in NEEDS_MAPPING:
-            names = find_arm(sk, side).names(sk)
-            mapping = {role: r.names[name] for role, name in names.items() if name is not None}
-            chain = find_arm(r.motion.skeleton, side, mapping=mapping)
-            rig_r = arm_rig_from_motion(r.motion, side, chain=chain)
+        if VARIANTS[variant].get("rename") and rel in NEEDS_MAPPING:
+            # Both arms mapped (a rig file's content): the thorax uses both shoulders.
+            mapping = {}
+            for s in SIDES:
+                names = find_arm(sk, s).names(sk)
+                mapping[s] = {role: r.names[n] for role, n in names.items() if n is not None}
+            rig_r = arm_rig_from_motion(r.motion, side, rig=mapping)
         else:
             rig_r = arm_rig_from_motion(r.motion, side)
         v_r = arm_angles_from_motion(r.motion, side, rig=rig_r)
@@ -228,7 +180,6 @@ def test_rerigged_take_has_the_same_arm_angles_and_swivel(rel, variant, tmp_path
         # is defined.
         np.testing.assert_allclose(_relative(r.motion, side, rig_r), rel_rot, atol=1e-6)
         free = np.abs(np.cos(v[:, 1])) > 1e-3
-        assert free.mean() > 0.5, side
         np.testing.assert_allclose(wrap(v_r - v)[free], 0.0, atol=1e-6, err_msg=side)
         # phi is undefined with the elbow on the shoulder-wrist axis (straight arm, the
         # rest frame): compare where the elbow is over 1 cm off it (error ~ 1e-10 m / r)

@@ -533,6 +533,15 @@ def _from_mapping(
     hand_end, hand_es = idx.get("hand_end"), None
     if hand_end is None and same and det is not None and (hand is None or hand == det.hand):
         hand_end, hand_es = det.hand_end, det.hand_end_site
+    elif hand_end is None:
+        # The hand segment ends at the hand joint's only child, else its only End Site.
+        h = idx["wrist"] if hand is None else hand
+        kids = skeleton.children(h)
+        sites = np.flatnonzero(skeleton.end_site_parents == h)
+        if len(kids) == 1:
+            hand_end = int(kids[0])
+        elif not kids and len(sites) == 1:
+            hand_es = int(sites[0])
     return ArmChain(
         side,
         idx["shoulder"],
