@@ -6,6 +6,7 @@ import warnings
 
 import numpy as np
 import pytest
+from scipy.spatial.transform import Rotation
 from conftest import SAMPLES, shared
 
 from romkit.arm.swivel_predict import recorded_swivel
@@ -13,7 +14,7 @@ from romkit.arm.take import arm_angles_from_motion, arm_rig_from_motion
 from romkit.cli import main
 from romkit.io.reader import read_motion
 from romkit.skeleton.calibration import calibration_from_motion, is_bone_aligned
-from romkit.skeleton.kinematics import rest_pose_positions
+from romkit.skeleton.kinematics import forward_kinematics, rest_pose_positions
 
 DEG = np.pi / 180
 CC = "iclone/001_01.bvh"
@@ -110,20 +111,74 @@ def test_bone_aligned_rest_pose_uses_a_found_calibration_frame():
     assert 1.4 < cal.height() < 2.0
 
 
-def test_three_rigs_of_cmu_01_01_agree(three):
-    ref = three["cmu/01_01.bvh"]
-    for rel in ("cmu/01_01.amc", CC):
-        for side in ("left", "right"):
-            d = np.median(np.abs(_wrap(three[rel][side][0] - ref[side][0])), axis=0)
-            # v0 of ASF vs BVH: 2.1 deg measured (their rest shoulders differ slightly).
-            assert np.all(d[:4] <= (2.5 if rel == "cmu/01_01.amc" else 2.0)), (rel, side, d)
-            assert np.all(d[5:] <= 8.0), (rel, side, d)
-            if rel == "cmu/01_01.amc":  # the same rig family: pronation agrees too
-                assert d[4] <= 8.0, (rel, side, d)
-    # ASF/AMC and BVH swivel angles agree (phi, radians).
+#: The issue's bounds on the median difference from the BVH (deg): v0-v3, v4-v6, phi.
+BOUNDS = np.array([2.0, 2.0, 2.0, 2.0, 8.0, 8.0, 8.0])
+PHI_BOUND = 3.0
+#: Components that miss their bound, measured (deg), with why (strict: a fix removes them).
+KNOWN = {
+    ("cmu/01_01.amc", "v0"): (
+        "2.1 deg both arms: every joint's world rotation is the same in the BVH and the "
+        "ASF/AMC (test_asf_and_bvh_differ_only_in_rest_offsets), but the BVH's rest "
+        "offsets lean the pelvis-to-shoulders line 2.1 deg more, so the thorax frames "
+        "read from the two rest poses differ by 2.1 deg about the left axis"
+    ),
+    (CC, "v4"): (
+        "23 / 9 deg (left / right), a near-constant offset (IQR +-4 deg): the CC hand's "
+        "roll comes from its palm (index -> little knuckles) at calibration frame 465, "
+        "the CMU hand's from its T-pose (thumb forward); the CC upper arms agree (v2 "
+        "0.3 / 1.2 deg), so the two hand frames differ, not the motion"
+    ),
+    (CC, "phi"): (
+        "4.3 / 5.7 deg, a near-constant offset: the CC joint centres are not CMU's (the "
+        "shoulder-wrist axes differ by a median 4 deg, test_swivel_agrees_across_rigs_of_"
+        "one_motion), and the thorax frames by 1.7 deg"
+    ),
+}
+
+
+def _medians(three, rel: str, side: str) -> dict[str, float]:
+    ref = three["cmu/01_01.bvh"][side]
+    v, phi = three[rel][side]
+    d = np.median(np.abs(_wrap(v - ref[0])), axis=0)
+    out = {f"v{k}": float(d[k]) for k in range(7)}
+    out["phi"] = float(np.degrees(np.median(np.abs(np.angle(np.exp(1j * (phi - ref[1])))))))
+    return out
+
+
+def _bound(comp: str) -> float:
+    return PHI_BOUND if comp == "phi" else float(BOUNDS[int(comp[1])])
+
+
+@pytest.mark.parametrize("rel", ["cmu/01_01.amc", CC])
+def test_three_rigs_of_cmu_01_01_agree(three, rel):
+    # The bounds on every component but the KNOWN ones (tested below).
     for side in ("left", "right"):
-        dphi = np.angle(np.exp(1j * (three["cmu/01_01.amc"][side][1] - ref[side][1])))
-        assert np.median(np.abs(dphi)) <= 3 * DEG
+        for comp, d in _medians(three, rel, side).items():
+            if (rel, comp) not in KNOWN:
+                assert d <= _bound(comp), (rel, side, comp, d)
+
+
+@pytest.mark.parametrize(
+    ("rel", "comp"),
+    [pytest.param(*k, marks=pytest.mark.xfail(reason=r, strict=True)) for k, r in KNOWN.items()],
+)
+def test_three_rigs_known_differences(three, rel, comp):
+    for side in ("left", "right"):
+        assert _medians(three, rel, side)[comp] <= _bound(comp), (rel, side, comp)
+
+
+def test_asf_and_bvh_differ_only_in_rest_offsets():
+    # The evidence for KNOWN[amc, v0]: the same world rotations, thorax frames 2.1 deg apart.
+    bvh, amc = _read("cmu/01_01.bvh"), _read("cmu/01_01.amc")
+    frames = np.arange(0, amc.n_frames, 50)
+    pb, pa = forward_kinematics(bvh[frames + 1]), forward_kinematics(amc[frames])
+    for jb, ja in (("Spine1", "thorax"), ("LeftArm", "lhumerus"), ("LeftFingerBase", "lhand")):
+        Rb, Ra = pb.rotations[:, bvh.skeleton.index(jb)], pa.rotations[:, amc.skeleton.index(ja)]
+        np.testing.assert_allclose(Rb, Ra, atol=1e-5)  # the BVH keeps 5 decimals
+    tb = arm_rig_from_motion(bvh, "left", fit_twist=False).thorax_local
+    ta = arm_rig_from_motion(amc, "left", fit_twist=False).thorax_local
+    rotvec = Rotation.from_matrix(ta.T @ tb).as_rotvec(degrees=True)  # in thorax axes
+    assert abs(abs(rotvec[0]) - 2.1) < 0.1 and np.hypot(*rotvec[1:]) < 0.3, rotvec
 
 
 def test_thorax_frame_from_both_shoulders_and_the_spine():
