@@ -275,3 +275,21 @@ def _read_abs(path):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         return read_motion(path)
+
+
+def test_hand_roll_comes_from_the_palm():
+    # Mixamo calibrates on its rest pose (rotations identity): the hand frame's radial
+    # axis (z, thumb side) is the little -> index finger base line across the hand axis,
+    # the digits told apart here by name.
+    m = _read("mixamo/freebvh_mixamo.bvh")
+    rig = arm_rig_from_motion(m, "left", fit_twist=False)
+    assert rig.calibration is not None and rig.calibration.source == "rest pose"
+    joints = rig.calibration.positions
+    hand = rig.chain.hand_joint
+    across = joints[m.skeleton.index("mixamorig:LeftHandIndex1")] - joints[
+        m.skeleton.index("mixamorig:LeftHandPinky1")
+    ]
+    frame = rig.calibration.rotations[hand] @ rig.segment_local[2]
+    y = frame[:, 1]  # the hand's long axis points along -y (distally)
+    expect = across - (across @ y) * y
+    np.testing.assert_allclose(frame[:, 2], expect / np.linalg.norm(expect), atol=1e-12)

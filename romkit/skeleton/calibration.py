@@ -2,23 +2,27 @@
 
 Most exporters (CMU, OptiTrack, Mixamo) build the rest pose, every rotation at
 identity, as a T-pose or an A-pose: its joint positions show the body, and romkit
-reads the arms, the thorax frame and the standing height from it. *Bone-aligned*
-rigs (Character Creator / iClone, and other exports whose OFFSETs all point
-along one axis while the rotations carry the pose) have a rest pose with every
-limb pointing the same way: there the geometry comes from one frame of the take
-instead, the *calibration frame*:
+reads the arms, the thorax frame and the standing height from it. Other rigs have a
+rest pose that is no body pose at all: *bone-aligned* rigs (Character Creator /
+iClone, and other exports whose OFFSETs all point along one axis while the
+rotations carry the pose) have every limb pointing the same way, and a rig whose
+joints carry arbitrary rest rotations has a tangle. The calibration is therefore
+the candidate most like a T-pose, an A-pose or the anatomical position
+(`calibration_scores`: both elbows straight, both upper arms in the plane of the
+shoulders and the spine, neither raised overhead):
 
 - ``rest_frame`` given by the user (``--rest-frame N``, ``rest_frame=`` or the
   ``rest_frame`` key of a rig file) always wins;
-- otherwise, for a bone-aligned rest pose, the take's frame that is most like a
-  T-pose, an A-pose or the anatomical position (both elbows straight, both upper
-  arms in the plane of the shoulders and the spine), provided both elbows are
-  within `MAX_ELBOW_FLEXION` degrees of straight and both upper arms within
-  `MAX_OUT_OF_PLANE` degrees of that plane;
+- otherwise, of the rest pose and every frame of the take, the one with the lowest
+  score, provided it is at most 1 (both elbows within `MAX_ELBOW_FLEXION` degrees
+  of straight, both upper arms within `MAX_OUT_OF_PLANE` degrees of that plane);
+  the rest pose wins ties, a bone-aligned rest pose never counts;
 - otherwise the rest pose.
 
-At the calibration pose the arms are assumed to have no internal rotation and
-no pronation (see `romkit.arm.take`). The choices are recorded in docs/rigs.md.
+Only joint world positions decide, so two rigs that move every joint to the same
+place (whatever their rest rotations, names or units) calibrate on the same pose.
+At the calibration pose the arms are assumed to have no internal rotation and no
+pronation (see `romkit.arm.take`). The choices are recorded in docs/rigs.md.
 """
 
 from __future__ import annotations
