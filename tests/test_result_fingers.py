@@ -76,9 +76,10 @@ output: {{directory: {tmp_path}}}
 CC_FINGERS = pytest.mark.xfail(
     strict=True,
     reason=(
-        "find_fingers works on the rest pose, which on the bone-aligned CC rig has every "
-        "digit along one axis: no finger chains found, so result.bvh leaves the CC fingers "
-        "unposed (needs the calibration pose; issue 10/14 follow-up)"
+        "the CC digits end in zero-length End Sites (CC_Base_L_Index3 -> End Site 0 0 0): "
+        "two bones of length per digit, so find_fingers finds no three-bone chains, even "
+        "in the calibration pose, and result.bvh leaves the CC fingers unposed "
+        "(issue 10/14 follow-up)"
     ),
 )
 

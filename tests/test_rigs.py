@@ -293,3 +293,14 @@ def test_hand_roll_comes_from_the_palm():
     y = frame[:, 1]  # the hand's long axis points along -y (distally)
     expect = across - (across @ y) * y
     np.testing.assert_allclose(frame[:, 2], expect / np.linalg.norm(expect), atol=1e-12)
+
+
+def test_calibration_from_a_positions_only_pose():
+    # The take's forward kinematics without rotations is enough: the calibration frame's
+    # rotations are computed for that frame alone.
+    cc = _read(CC)
+    cal = calibration_from_motion(cc, pose=forward_kinematics(cc, rotations=False))
+    ref = calibration_from_motion(cc)
+    assert (cal.frame, cal.source) == (ref.frame, "found") == (465, "found")
+    np.testing.assert_allclose(cal.rotations, ref.rotations, atol=1e-12)
+    np.testing.assert_allclose(cal.positions, ref.positions, atol=1e-12)

@@ -145,11 +145,13 @@ def grasp_motion(solution, n_frames: int = REACH_FRAMES) -> Motion:
     if hand is not None:
         points = hand.forward(np.asarray(r.hand.finger_angles)[r.best]).points
         world = points @ r.poses.rotation[r.best].T + r.poses.position[r.best]
-        motion = pose_fingers(motion, rig.chain.hand_joint, world, s)
+        motion = pose_fingers(motion, rig.chain.hand_joint, world, s, rig.calibration)
     return motion.replace(frame_time=1 / RESULT_FPS)
 
 
-def pose_fingers(motion: Motion, wrist: int, points: np.ndarray, s: np.ndarray) -> Motion:
+def pose_fingers(
+    motion: Motion, wrist: int, points: np.ndarray, s: np.ndarray, calibration=None
+) -> Motion:
     """Turn a skeleton's finger joints to the hand model's fingers over a take.
 
     Parameters
@@ -163,6 +165,9 @@ def pose_fingers(motion: Motion, wrist: int, points: np.ndarray, s: np.ndarray) 
         coordinates, metres.
     s : array-like, shape (n_frames,)
         Share of the way from the take's finger rotations (0) to the hand model's (1).
+    calibration : Calibration, optional
+        The pose the digits are told apart in (`romkit.skeleton.calibration`); the rest
+        pose by default.
 
     Returns
     -------
@@ -173,7 +178,8 @@ def pose_fingers(motion: Motion, wrist: int, points: np.ndarray, s: np.ndarray) 
         twist about each bone stay the skeleton's), slerped in between.
     """
     sk = motion.skeleton
-    chains = find_fingers(sk, wrist)
+    cal = None if calibration is None else (calibration.positions, calibration.end_sites)
+    chains = find_fingers(sk, wrist, cal)
     if chains is None:
         return motion
     last = motion[np.asarray([motion.n_frames - 1])]

@@ -4,7 +4,8 @@ Below the hand (wrist) joint, a skeleton with fingers has five leaf chains. Each
 digit is the part of its root-to-leaf path that no other digit shares (a shared
 carpal joint belongs to none); its bones are its joints with the next joint or the
 End Site that ends it. The thumb is told by position, not name: in the rest pose its
-tip is the digit tip closest to the wrist (the thumb starts at the carpus and is the
+tip is the digit tip closest to the wrist (in the rest pose, or the calibration pose
+given) (the thumb starts at the carpus and is the
 shortest digit); the other four are ordered index, middle, ring, little by how far
 their first moving joint is from the thumb's.
 """
@@ -43,7 +44,11 @@ class FingerChain:
     bones: np.ndarray
 
 
-def find_fingers(skeleton: Skeleton, wrist: int) -> tuple[FingerChain, ...] | None:
+def find_fingers(
+    skeleton: Skeleton,
+    wrist: int,
+    points: tuple[np.ndarray, np.ndarray] | None = None,
+) -> tuple[FingerChain, ...] | None:
     """The five finger chains below the joint `wrist`, thumb first; None without them.
 
     Parameters
@@ -51,6 +56,11 @@ def find_fingers(skeleton: Skeleton, wrist: int) -> tuple[FingerChain, ...] | No
     skeleton : Skeleton
     wrist : int
         The hand joint (e.g. ``find_arm(...).wrist``).
+    points : (ndarray, ndarray), optional
+        Joint positions, shape (n_joints, 3), and End Site positions, shape
+        (n_end_sites, 3), of the pose the thumb is told in: the calibration pose
+        (``Calibration.positions``, ``Calibration.end_sites``; see
+        `romkit.skeleton.calibration`). The rest pose by default.
 
     Returns
     -------
@@ -78,7 +88,7 @@ def find_fingers(skeleton: Skeleton, wrist: int) -> tuple[FingerChain, ...] | No
     for path in paths:
         for j in path:
             count[j] = count.get(j, 0) + 1
-    joints, es = rest_pose_positions(skeleton)
+    joints, es = rest_pose_positions(skeleton) if points is None else points
     digits = []
     for path in paths:
         own = [j for j in path if count[j] == 1]
