@@ -185,6 +185,12 @@ def build_parser() -> argparse.ArgumentParser:
     synth.add_argument(
         "--noise", type=float, default=1.0, metavar="DEG", help="measurement noise, degrees (1)"
     )
+    synth.add_argument(
+        "--skeleton",
+        metavar="TAKE",
+        help="use this take's body (its calibration pose as frame 0) instead of the CMU-like one",
+    )
+    _add_rig_args(synth)
     synth.set_defaults(func=_cmd_synth)
 
     fit = sub.add_parser(
@@ -432,9 +438,13 @@ def _cmd_synth(args: argparse.Namespace) -> int:
         if not (args.noise >= 0 and math.isfinite(args.noise)):
             raise ValueError(f"--noise: expected a non-negative number, got {args.noise}")
         rom = dataclasses.replace(SyntheticROM(), sigma=math.radians(args.noise))
+        if (args.rig or args.rest_frame is not None) and not args.skeleton:
+            raise ValueError("--rig and --rest-frame describe a --skeleton TAKE; give one")
+        template = _synth_template(args)
         bvh, truth = write_take(
             args.output, rom, args.frames, args.fps, side=args.side, seed=args.seed,
             exploration=Exploration(style=args.style), overwrite=args.force,
+            skeleton=template, rig=_rig(args) if template is not None else None,
         )  # fmt: skip
     except FileExistsError as exc:
         print(f"romkit synth: error: {exc} (--force replaces it)", file=sys.stderr)
@@ -444,6 +454,15 @@ def _cmd_synth(args: argparse.Namespace) -> int:
         return EXIT_DATA_ERROR
     _wrote(args, bvh, truth)
     return EXIT_OK
+
+
+def _synth_template(args: argparse.Namespace):
+    """The take of ``synth --skeleton``, or None."""
+    if not args.skeleton:
+        return None
+    from romkit.io.reader import read_motion
+
+    return read_motion(args.skeleton)
 
 
 def _cmd_fit(args: argparse.Namespace) -> int:

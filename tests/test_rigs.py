@@ -304,3 +304,27 @@ def test_calibration_from_a_positions_only_pose():
     assert (cal.frame, cal.source) == (ref.frame, "found") == (465, "found")
     np.testing.assert_allclose(cal.rotations, ref.rotations, atol=1e-12)
     np.testing.assert_allclose(cal.positions, ref.positions, atol=1e-12)
+
+
+def test_synth_on_a_real_skeleton_with_a_rig_file(tmp_path, capsys):
+    from romkit.synth import read_truth, synthetic_arm_angles
+
+    rig = tmp_path / "cc.yaml"
+    rig.write_text(CC_RIG)
+    out = tmp_path / "cc_synth.bvh"
+    args = ["synth", str(out), "--skeleton", str(shared(CC)), "--rig", str(rig)]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # Euler angles at gimbal lock in the CC rig
+        assert main([*args, "--frames", "120", "--side", "both"]) == 0
+    rom, truth = read_truth(out.with_name("cc_synth.truth.json"))
+    assert truth["skeleton"]["calibration_frame"] == 0
+    m = _read_abs(out)
+    assert m.skeleton.names == _read(CC).skeleton.names and m.n_frames == 121
+    want = synthetic_arm_angles(rom, 120, 120.0, side="both", seed=0)
+    for side in ("left", "right"):
+        r = arm_rig_from_motion(m, side, rig=rig, rest_frame=0)
+        err = np.abs(_wrap(np.degrees(arm_angles_from_motion(m, side, rig=r)[1:] - want[side][1])))
+        # 4 decimals of degrees per joint; v0, v2 worse near the shoulder's gimbal lock
+        assert np.median(err) < 1e-3 and err.max() < 0.1, (side, err.max(axis=0))
+    assert main(["synth", str(tmp_path / "x.bvh"), "--rig", str(rig)]) == 1
+    assert "--skeleton" in capsys.readouterr().err

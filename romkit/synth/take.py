@@ -30,10 +30,12 @@ from romkit.io.atomic import FileSet, write_text
 from romkit.io.bvh_write import write_bvh
 from romkit.io.jsontext import json_text
 from romkit.skeleton.motion import Motion
+from romkit.skeleton.rigfile import RigMapping
 from romkit.skeleton.rotations import quat_from_euler
 from romkit.synth.body import rest_motion, synthetic_skeleton
 from romkit.synth.explore import Exploration, explore_arm, latent_signals
 from romkit.synth.rom import SyntheticROM
+from romkit.synth.template import motion_on_skeleton
 
 __all__ = [
     "IDLE_ARM",
@@ -120,6 +122,9 @@ def generate_take(
     side: str = "right",
     seed: int = 0,
     exploration: Exploration | None = None,
+    skeleton: Motion | None = None,
+    rig: RigMapping | str | os.PathLike | dict | None = None,
+    rest_frame: int | None = None,
 ) -> tuple[Motion, dict]:
     """A synthetic take whose arm(s) explore a known ROM, and its ground truth.
 
@@ -137,11 +142,20 @@ def generate_take(
         Seed of every random draw.
     exploration : Exploration, optional
         Style and frequency band of the exploration; `Exploration()` by default.
+    skeleton : Motion, optional
+        A real take whose body is used instead of the CMU-like one
+        (`romkit.synth.template.motion_on_skeleton`: its calibration pose as frame
+        0, the angles from frame 1 on, no trunk sway).
+    rig : RigMapping, path or dict, optional
+        The rig mapping of `skeleton`'s arms (docs/rigs.md).
+    rest_frame : int, optional
+        `skeleton`'s calibration frame.
 
     Returns
     -------
     motion : Motion
-        The take, metres, file unit cm (``unit="cm"``, ``scale=0.01``).
+        The take, metres, file unit cm (``unit="cm"``, ``scale=0.01``); with
+        `skeleton`, one frame more (frame 0, the calibration pose).
     truth : dict
         JSON-ready: ``format``, ``version``, ``seed``, ``sides``, ``n_frames``,
         ``frame_rate``, ``dof_names``, ``rom`` (`SyntheticROM.to_dict`, with the
@@ -153,11 +167,27 @@ def generate_take(
     n_frames, frame_rate = _check(n_frames, frame_rate)
     sides = _sides(side)
     angles = synthetic_arm_angles(rom, n_frames, frame_rate, side=side, seed=seed, exploration=ex)
-    sk = synthetic_skeleton()
-    motion = _trunk_sway(rest_motion(n_frames, frame_rate, sk), _streams(seed)["trunk"])
-    for s in ("left", "right"):
-        v = angles[s][1] if s in sides else np.broadcast_to(IDLE_ARM, (n_frames, 7))
-        motion = motion_with_arm_angles(motion, s, v, rig=arm_rig_from_skeleton(sk, s))
+    v = {
+        s: angles[s][1] if s in sides else np.broadcast_to(IDLE_ARM, (n_frames, 7))
+        for s in _SIDES["both"]
+    }
+    read = (
+        "measured = posture + noise; read them with romkit.arm.take.arm_angles_from_motion"
+        "(motion, side, rig=arm_rig_from_skeleton(motion.skeleton, side))"
+    )
+    if skeleton is not None:
+        motion = motion_on_skeleton(skeleton, v, frame_rate, rig=rig, rest_frame=rest_frame)
+        motion = motion.replace(unit="cm", scale=0.01, source=None)
+        read = (
+            "frame 0 is the skeleton's calibration pose; from frame 1, measured = posture + "
+            "noise; read them with romkit.arm.take.arm_angles_from_motion(motion, side, "
+            "rig=arm_rig_from_motion(motion, side, rig=RIG, rest_frame=0))[1:]"
+        )
+    else:
+        sk = synthetic_skeleton()
+        motion = _trunk_sway(rest_motion(n_frames, frame_rate, sk), _streams(seed)["trunk"])
+        for s in ("left", "right"):
+            motion = motion_with_arm_angles(motion, s, v[s], rig=arm_rig_from_skeleton(sk, s))
     truth = {
         "format": TRUTH_FORMAT,
         "version": 1,
@@ -166,15 +196,14 @@ def generate_take(
         "n_frames": n_frames,
         "frame_rate": frame_rate,
         "dof_names": list(ARM_DOF_NAMES),
-        "angles": (
-            "measured = posture + noise; read them with romkit.arm.take.arm_angles_from_motion"
-            "(motion, side, rig=arm_rig_from_skeleton(motion.skeleton, side))"
-        ),
+        "angles": read,
         "rom": rom.to_dict(),
         "exploration": ex.to_dict(),
         "idle_arm_rad": IDLE_ARM.tolist(),
-        "trunk_sway_rad": TRUNK_SWAY,
+        "trunk_sway_rad": TRUNK_SWAY if skeleton is None else 0.0,
     }
+    if skeleton is not None:
+        truth["skeleton"] = {"take": skeleton.source, "calibration_frame": 0}
     return motion, truth
 
 
@@ -195,6 +224,9 @@ def write_take(
     exploration: Exploration | None = None,
     precision: int = 4,
     overwrite: bool = True,
+    skeleton: Motion | None = None,
+    rig: RigMapping | str | os.PathLike | dict | None = None,
+    rest_frame: int | None = None,
 ) -> tuple[Path, Path]:
     """Generate a take and write it as BVH (cm) with its ``.truth.json``, atomically.
 
@@ -202,7 +234,7 @@ def write_take(
     ----------
     path : str or path-like
         The BVH file; the truth goes to `truth_path` of it. Its folder must exist.
-    rom, n_frames, frame_rate, side, seed, exploration
+    rom, n_frames, frame_rate, side, seed, exploration, skeleton, rig, rest_frame
         As in `generate_take`.
     precision : int
         Decimals of the BVH angles in degrees (4: a resolution of 1.7e-6 rad,
@@ -217,8 +249,9 @@ def write_take(
     bvh, truth : Path
     """
     motion, truth = generate_take(
-        rom, n_frames, frame_rate, side=side, seed=seed, exploration=exploration
-    )
+        rom, n_frames, frame_rate, side=side, seed=seed, exploration=exploration,
+        skeleton=skeleton, rig=rig, rest_frame=rest_frame,
+    )  # fmt: skip
     bvh = Path(path)
     truth["bvh"] = {"file": bvh.name, "unit": "cm", "angle_decimals_deg": int(precision)}
     out = truth_path(bvh)
