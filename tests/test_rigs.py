@@ -6,8 +6,8 @@ import warnings
 
 import numpy as np
 import pytest
-from scipy.spatial.transform import Rotation
 from conftest import SAMPLES, shared
+from scipy.spatial.transform import Rotation
 
 from romkit.arm.swivel_predict import recorded_swivel
 from romkit.arm.take import arm_angles_from_motion, arm_rig_from_motion
@@ -286,9 +286,10 @@ def test_hand_roll_comes_from_the_palm():
     assert rig.calibration is not None and rig.calibration.source == "rest pose"
     joints = rig.calibration.positions
     hand = rig.chain.hand_joint
-    across = joints[m.skeleton.index("mixamorig:LeftHandIndex1")] - joints[
-        m.skeleton.index("mixamorig:LeftHandPinky1")
-    ]
+    across = (
+        joints[m.skeleton.index("mixamorig:LeftHandIndex1")]
+        - joints[m.skeleton.index("mixamorig:LeftHandPinky1")]
+    )
     frame = rig.calibration.rotations[hand] @ rig.segment_local[2]
     y = frame[:, 1]  # the hand's long axis points along -y (distally)
     expect = across - (across @ y) * y

@@ -32,6 +32,7 @@ ASF ``lhumerus``; otherwise the +X side is taken as left, BVH characters facing
 
 from __future__ import annotations
 
+import itertools
 import re
 from dataclasses import dataclass, replace
 
@@ -258,7 +259,7 @@ def _arm_from_branch(
     path, end_site = g.farthest_path(start)
     # Include the thorax -> branch-start bone so a clavicle starting at the thorax is seen.
     bones, inside = _merge_twists(g, g.bones([thorax, *path], end_site), thorax)
-    nxt = dict(zip(path[:-1], path[1:], strict=True))
+    nxt = dict(itertools.pairwise(path))
     valid: list[int] = []
     wrists: dict[int, int] = {}  # the forearm's end joint of each valid pair
     for i in range(len(bones) - 1):

@@ -38,8 +38,8 @@ from romkit.skeleton.motion import Motion
 __all__ = [
     "MAX_ABDUCTION",
     "MAX_ELBOW_FLEXION",
-    "MIN_SPINE",
     "MAX_OUT_OF_PLANE",
+    "MIN_SPINE",
     "Calibration",
     "calibration_from_motion",
     "calibration_scores",
@@ -261,7 +261,8 @@ def calibration_scores(skeleton: Skeleton, positions: np.ndarray, pair) -> np.nd
     spine = mid - p[:, root]
     normal = np.cross(left, spine)
     size = np.linalg.norm(normal, axis=-1)
-    score = np.where(size > 1e-9 * np.maximum(np.sum(spine * spine, axis=-1), 1e-300), 0.0, np.inf)
+    scale = np.maximum(np.sum(spine * spine, axis=-1), 1e-300)
+    score = np.where(size > 1e-9 * scale, 0.0, np.inf)
     normal = normal / np.maximum(size, 1e-300)[:, None]
     spine_length = np.linalg.norm(spine, axis=-1)
     for a in pair:
