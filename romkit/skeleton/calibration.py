@@ -252,7 +252,8 @@ def calibration_scores(skeleton: Skeleton, positions: np.ndarray, pair) -> np.nd
         infinite where an upper arm is raised more than `MAX_ABDUCTION` degrees from the
         spine's down direction (arms overhead, as in a bone-aligned rest pose), the
         spine (root to the shoulders' midpoint) is shorter than `MIN_SPINE` upper arms
-        (legs taken for arms) or the trunk is degenerate. A pose is a calibration pose when its score is at most 1.
+        (legs taken for arms) or the trunk is degenerate. A pose is a calibration
+        pose when its score is at most 1.
     """
     p = positions
     root = int([pair[0].thorax, *skeleton.ancestors(pair[0].thorax)][-1])
