@@ -152,19 +152,32 @@ def _thorax_at(
     return thorax_from_directions(up, left)
 
 
+def _chain_length(skeleton: Skeleton, joint: int) -> float:
+    """Length of the longest bone path from `joint` to a leaf (End Sites included)."""
+    ends = skeleton.end_site_offsets[skeleton.end_site_parents == joint]
+    tips = [float(np.linalg.norm(e)) for e in ends]
+    for c in skeleton.children(joint):
+        tips.append(float(np.linalg.norm(skeleton.offsets[c])) + _chain_length(skeleton, c))
+    return max(tips, default=0.0)
+
+
 def _palm_across(skeleton: Skeleton, hand: int, joints: np.ndarray) -> np.ndarray | None:
     """Little-to-index finger base direction across the palm (ulnar to radial), if any.
 
     The digits are the hand joint's children with children of their own (at least
-    four). Told by structure, not names: the thumb's base is the one nearest the hand
-    joint (the thumb starts at the carpus); of the others the index finger's base is
-    the nearest to the thumb's and the little finger's the farthest. Only distances
-    between joints of one hand are used, so rest rotations and names change nothing.
+    four). Told by structure, not names: the thumb is the shortest digit (bone lengths
+    from the hand joint to its tip); of the others the index finger's base is the
+    nearest to the thumb's and the little finger's the farthest. Only lengths and
+    distances between joints of one hand are used, so rest rotations and names change
+    nothing.
     """
     kids = [k for k in skeleton.children(hand) if skeleton.children(k)]
     if len(kids) < 4:
         return None
-    thumb = min(kids, key=lambda k: float(np.linalg.norm(skeleton.offsets[k])))
+    reach = {
+        k: float(np.linalg.norm(skeleton.offsets[k])) + _chain_length(skeleton, k) for k in kids
+    }
+    thumb = min(kids, key=reach.__getitem__)
     others = sorted(
         (k for k in kids if k != thumb), key=lambda k: np.linalg.norm(joints[k] - joints[thumb])
     )
