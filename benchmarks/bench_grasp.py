@@ -52,11 +52,11 @@ import numpy as np
 from scipy.optimize import minimize
 
 from romkit.arm import ArmModel, NaturalnessCost, WristPose, feasible_swivel
+from romkit.arm.joint_limits import jarm_1995_limits
 from romkit.arm.score import DEFAULT_WEIGHTS
 from romkit.grasp.frames import candidate_rotations, candidate_wrist_poses, grasp_frame
-from romkit.grasp.solver import dense_sweep, search_swivel
 from romkit.io.atomic import atomic_write
-from romkit.rom.reference import jarm_1995_limits
+from romkit.posture.swivel import dense_sweep, search_swivel
 
 WEIGHTS = {k: v for k, v in DEFAULT_WEIGHTS.items() if k != "density"}
 #: Hand segment axes in grasp-frame coordinates for a right hand: palm (+X) facing the
@@ -237,8 +237,8 @@ def example_scenes(repeats: int = 3) -> list[dict]:
     Times ``solve_scene`` (the real palm placement and finger closing, the shipped ROM
     model's density term), minimum over `repeats`, after a warm-up.
     """
-    from romkit.grasp import load_scene, solve_scene
     from romkit.rom import RomModel
+    from romkit.scene import load_scene, solve_scene
 
     rom = RomModel.default()
     rows = []

@@ -17,7 +17,7 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from romkit.arm import ArmModel, NaturalnessCost, WristPose, solve_ik, swivel_angle_from_positions
-from romkit.rom.reference import jarm_1995_limits
+from romkit.arm.joint_limits import jarm_1995_limits
 
 
 class GaussianDensity:

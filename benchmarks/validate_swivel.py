@@ -5,7 +5,7 @@ Run: ``python benchmarks/validate_swivel.py [--quick] [--json OUT] [--markdown P
 
 For every arm-rich take in ``../shared/mocap`` (``--mocap DIR``) and each of its arm-rich
 arms, every kept frame's recorded wrist pose (hand rotation and wrist position, in the arm
-model's frame) is given to romkit's swivel search (`romkit.grasp.solver.search_swivel`,
+model's frame) is given to romkit's swivel search (`romkit.posture.swivel.search_swivel`,
 ``method="robust"``), which returns the swivel angle of least total naturalness cost
 within the JARM 1995 limits. The prediction is compared with the swivel angle of the
 recorded elbow. The learnt density term uses a ROM model fitted on the *other* takes
@@ -26,7 +26,7 @@ within them, e.g. louise's wrist radial deviation beyond JARM's 25 deg) are sear
 the physical domain of the angles instead, with the same cost; their share is reported.
 
 Gravity: the potential-energy term uses each frame's recorded world up direction (the
-trunk's lean), see `romkit.arm.swivel_predict`; ``--gravity thorax`` treats the trunk as
+trunk's lean), see `romkit.posture.swivel_predict`; ``--gravity thorax`` treats the trunk as
 upright.
 """
 
@@ -48,7 +48,9 @@ import numpy as np
 from romkit.arm import NaturalnessCost, WristPose, solve_ik
 from romkit.arm.costs import density_cost
 from romkit.arm.score import DEFAULT_WEIGHTS
-from romkit.arm.swivel_predict import (
+from romkit.io.atomic import atomic_write
+from romkit.io.reader import read_motion
+from romkit.posture.swivel_predict import (
     GRAVITY_MODES,
     RecordedSwivel,
     arms_by_gravity,
@@ -57,8 +59,6 @@ from romkit.arm.swivel_predict import (
     recorded_swivel,
     swivel_error_degrees,
 )
-from romkit.io.atomic import atomic_write
-from romkit.io.reader import read_motion
 from romkit.rom import fit_takes, inserted_tpose_frames, jarm_1995_limits
 
 REPO = Path(__file__).resolve().parents[1]
@@ -698,7 +698,7 @@ PAGE_TEMPLATE = """# Validation against real motion
 
 The swivel angle `phi` is the one degree of freedom the wrist pose leaves to the arm: the
 rotation of the elbow about the shoulder-wrist axis (`romkit.arm.ik`). romkit picks it by
-minimising the naturalness cost (`romkit.grasp.solver.search_swivel`, `method="robust"`)
+minimising the naturalness cost (`romkit.posture.swivel.search_swivel`, `method="robust"`)
 within the joint limits. Here that choice is compared with what people did: for every kept
 frame of real takes, the recorded wrist pose (hand rotation and wrist position, expressed in
 the arm model's frame, the trunk's motion removed) is given to the search, and the predicted
@@ -825,7 +825,7 @@ def markdown_page(res: dict) -> str:
         "The potential-energy term uses each frame's recorded world up direction seen "
         "from the thorax (the trunk leans, and the arm's potential energy depends on where "
         "gravity points), frames grouped by up direction within about 4 deg "
-        "(`romkit.arm.swivel_predict`). `--gravity thorax` takes the trunk as upright "
+        "(`romkit.posture.swivel_predict`). `--gravity thorax` takes the trunk as upright "
         "instead, as `romkit score` does."
         if res["gravity"] == "recorded"
         else "The potential-energy term takes the trunk as upright (thorax up = world up), "

@@ -16,8 +16,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from romkit.arm.costs import discomfort_cost
+from romkit.arm.joint_limits import JointLimits
 from romkit.io.atomic import atomic_write
-from romkit.rom.reference import JointLimits
 
 OUT = Path(__file__).with_name("figures")
 

@@ -89,7 +89,7 @@ def limits(model: RomModel, path: Path) -> Path:
 
 def grasp_pictures(render_path: Path, cost_path: Path) -> tuple[Path, Path]:
     """The mug scene's winning grasp posture and its cost along the swivel circle."""
-    from romkit.grasp import load_scene, solve_scene
+    from romkit.scene import load_scene, solve_scene
     from romkit.viz.figures import write_grasp_cost_plot, write_grasp_render
 
     scene = load_scene(Path(__file__).resolve().parents[1] / "mocap_samples/scenes/mug.yaml")

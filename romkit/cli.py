@@ -377,6 +377,7 @@ def _cmd_info(args: argparse.Namespace) -> int:
 
 
 def _cmd_score(args: argparse.Namespace) -> int:
+    from romkit.arm.joint_limits import limits_from_reference
     from romkit.arm.score import (
         format_score_summary,
         score_motion,
@@ -384,7 +385,6 @@ def _cmd_score(args: argparse.Namespace) -> int:
         write_scores_csv,
     )
     from romkit.io.reader import read_motion
-    from romkit.rom.reference import limits_from_reference
 
     try:
         with warnings.catch_warnings():
@@ -522,8 +522,8 @@ def _cmd_fit(args: argparse.Namespace) -> int:
 
 
 def _cmd_grasp(args: argparse.Namespace) -> int:
-    from romkit.grasp.scene import load_scene
-    from romkit.grasp.scene_solve import format_solution, solve_scene, write_results
+    from romkit.scene.model import load_scene
+    from romkit.scene.solve import format_solution, solve_scene, write_results
 
     try:
         scene = load_scene(args.scene)

@@ -1,7 +1,7 @@
 """Names of the arm's seven anatomical degrees of freedom (no dependencies).
 
 Kept apart from `romkit.arm` so that `romkit.rom` can name the DOFs without
-importing the arm package (which itself uses `romkit.rom.reference`).
+importing the arm package (which itself uses `romkit.arm.joint_limits`).
 """
 
 __all__ = ["ARM_DOF_NAMES"]

@@ -17,7 +17,7 @@ from romkit.arm import (
     thorax_from_directions,
 )
 from romkit.arm.angles import rotation_x, rotation_y
-from romkit.rom.reference import (
+from romkit.arm.joint_limits import (
     AAOS_1965,
     JARM_1995,
     JointLimits,

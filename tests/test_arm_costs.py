@@ -16,7 +16,7 @@ from romkit.arm import (
     potential_energy_cost,
 )
 from romkit.arm.costs import _pow100
-from romkit.rom.reference import JointLimits
+from romkit.arm.joint_limits import JointLimits
 
 G0 = 9.80665
 

@@ -19,7 +19,7 @@ from romkit.arm import (
     thorax_from_directions,
 )
 from romkit.arm.ik import REFERENCE_AXIS, SINGULAR_AXIS
-from romkit.rom.reference import JointLimits, jarm_1995_limits
+from romkit.arm.joint_limits import JointLimits, jarm_1995_limits
 
 SIDES = ("left", "right")
 

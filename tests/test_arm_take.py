@@ -8,14 +8,10 @@ from conftest import SAMPLES, shared
 from scipy.spatial.transform import Rotation
 
 from romkit.arm import ArmModel, WristPose, solve_ik, swivel_angle_from_positions
-from romkit.arm.take import (
-    arm_angles_from_motion,
-    arm_model_from_motion,
-    arm_rig_from_motion,
-    arm_rig_from_skeleton,
-    arm_trajectory_from_motion,
-    motion_with_arm_angles,
-)
+from romkit.arm.model import arm_model_from_motion
+from romkit.arm.rig import arm_rig_from_skeleton
+from romkit.arm.take import arm_angles_from_motion, arm_rig_from_motion, arm_trajectory_from_motion
+from romkit.arm.write_angles import motion_with_arm_angles
 from romkit.io import read_bvh
 from romkit.skeleton import find_arm, forward_kinematics
 

@@ -18,11 +18,11 @@ from conftest import REPO, SAMPLES
 
 from romkit.cli import main
 from romkit.errors import MocapParseError
-from romkit.grasp.scene import SceneError, load_scene
 from romkit.io import read_bvh
 from romkit.io.reader import read_motion
 from romkit.rom import RomModel, RomModelFileError
 from romkit.rom.fitting import fit_takes
+from romkit.scene.model import SceneError, load_scene
 from romkit.skeleton import forward_kinematics
 
 CORPUS = REPO / "tests" / "corpus"

@@ -25,10 +25,10 @@ import pytest
 from conftest import REPO
 
 from romkit.errors import MocapParseError
-from romkit.grasp.scene import SceneError, load_scene
 from romkit.io import read_bvh
 from romkit.io.reader import read_motion
 from romkit.rom import RomModel, RomModelFileError
+from romkit.scene.model import SceneError, load_scene
 from romkit.skeleton import forward_kinematics
 
 CORPUS = REPO / "tests" / "corpus"

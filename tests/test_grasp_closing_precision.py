@@ -19,8 +19,8 @@ import romkit.grasp.closing as closing
 from romkit.grasp import pipeline
 from romkit.grasp.contact import segment_distance
 from romkit.grasp.primitives import Box, Cylinder
-from romkit.grasp.scene import load_scene
-from romkit.grasp.scene_solve import solve_scene
+from romkit.scene.model import load_scene
+from romkit.scene.solve import solve_scene
 
 SCENES = Path(__file__).resolve().parents[1] / "mocap_samples" / "scenes"
 

@@ -9,9 +9,9 @@ import pytest
 from conftest import SAMPLES
 
 from romkit.cli import EXIT_NO_GRASP, main
-from romkit.grasp import load_scene, solve_scene
 from romkit.grasp.result_motion import RESULT_FPS
 from romkit.io import read_bvh
+from romkit.scene import load_scene, solve_scene
 from romkit.skeleton import find_arm, forward_kinematics
 
 SCENES = SAMPLES / "scenes"

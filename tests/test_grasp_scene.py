@@ -14,7 +14,7 @@ from scipy.spatial.transform import Rotation
 
 from romkit.arm.score import DEFAULT_WEIGHTS
 from romkit.errors import RomkitWarning
-from romkit.grasp.scene import (
+from romkit.scene.model import (
     SceneError,
     SceneUnitWarning,
     anthropometric_shoulder,

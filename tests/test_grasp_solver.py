@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from romkit.arm import ArmModel, NaturalnessCost, WristPose, feasible_swivel
-from romkit.grasp.solver import dense_sweep, search_swivel
-from romkit.grasp.solver_reference import search_swivel_single
-from romkit.rom.reference import JointLimits, jarm_1995_limits
+from romkit.arm.joint_limits import JointLimits, jarm_1995_limits
+from romkit.posture.swivel import dense_sweep, search_swivel
+from romkit.posture.swivel_reference import search_swivel_single
 
 WEIGHTS = {"displacement": 1.0, "potential": 0.1, "discomfort": 1.0}
 LIMITS = jarm_1995_limits()

@@ -10,11 +10,11 @@ import pytest
 from conftest import SAMPLES
 
 from romkit.cli import main
-from romkit.grasp.scene import load_scene
-from romkit.grasp.scene_solve import SceneSolution, solve_scene, write_results
 from romkit.io import atomic
 from romkit.io.atomic import FileSet, OutputPathError, atomic_write, check_output_path
 from romkit.io.jsontext import first_nonfinite, json_text
+from romkit.scene.model import load_scene
+from romkit.scene.solve import SceneSolution, solve_scene, write_results
 
 SCENES = SAMPLES / "scenes"
 TAKE = SAMPLES / "reach.bvh"

@@ -20,9 +20,9 @@ from conftest import shared
 from rerig import rerig, with_rest_frame
 
 from romkit.arm.ik import REFERENCE_AXIS, SINGULAR_AXIS, swivel_reference
-from romkit.arm.swivel_predict import recorded_swivel
 from romkit.arm.take import arm_angles_from_motion, arm_rig_from_motion
 from romkit.io.reader import read_motion
+from romkit.posture.swivel_predict import recorded_swivel
 from romkit.skeleton.arms import find_arm
 from romkit.skeleton.kinematics import forward_kinematics
 

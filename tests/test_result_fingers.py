@@ -12,9 +12,9 @@ from conftest import shared
 from romkit.arm.model import ArmModel
 from romkit.arm.take import arm_chains_from_motion
 from romkit.cli import main
-from romkit.grasp import load_scene, solve_scene
 from romkit.io import read_bvh
 from romkit.io.reader import read_motion
+from romkit.scene import load_scene, solve_scene
 from romkit.skeleton import find_arm, forward_kinematics
 from romkit.skeleton.hands import find_fingers
 

@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 from conftest import SAMPLES, shared
 
-from romkit.arm.swivel_predict import recorded_swivel
 from romkit.arm.take import arm_angles_from_motion, arm_rig_from_motion
 from romkit.cli import main
 from romkit.io.reader import read_motion
+from romkit.posture.swivel_predict import recorded_swivel
 from romkit.skeleton.calibration import calibration_from_motion, is_bone_aligned
 from romkit.skeleton.kinematics import rest_pose_positions
 
@@ -194,8 +194,8 @@ def test_score_fit_and_plot_work_on_every_arm_file(tmp_path, capsys):
 
 def test_scene_skeleton_body_takes_a_rig_file(tmp_path):
     from romkit.arm.model import ArmModel
-    from romkit.grasp.scene import load_scene
-    from romkit.grasp.scene_solve import solve_scene
+    from romkit.scene.model import load_scene
+    from romkit.scene.solve import solve_scene
 
     rig = tmp_path / "reach.yaml"
     rig.write_text("right: {shoulder: RightArm, elbow: RightForeArm, wrist: RightHand}\n")

@@ -13,6 +13,7 @@ from scipy.integrate import trapezoid  # np.trapezoid is numpy 2 only
 from scipy.stats import norm
 
 from romkit.arm.angles import ARM_DOF_NAMES
+from romkit.arm.joint_limits import JointLimits
 from romkit.errors import RomkitWarning
 from romkit.rom.limits import (
     DEFAULT_PHYSICAL_BOUNDS,
@@ -25,7 +26,6 @@ from romkit.rom.limits import (
     estimate_limits,
     log_gauss_mass,
 )
-from romkit.rom.reference import JointLimits
 
 BOUNDS = (-np.pi, np.pi)
 
@@ -484,7 +484,8 @@ def sample_takes_fit():
     The takes explore in the ``"reflect"`` style (`romkit.synth.explore`): each angle's
     time is spread uniformly up to its limits, the model's assumption.
     """
-    from romkit.arm.take import arm_angles_from_motion, arm_rig_from_skeleton
+    from romkit.arm.rig import arm_rig_from_skeleton
+    from romkit.arm.take import arm_angles_from_motion
     from romkit.io import read_bvh
     from romkit.synth import read_truth
 

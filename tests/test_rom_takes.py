@@ -6,7 +6,9 @@ import numpy as np
 import pytest
 from conftest import SAMPLES, shared
 
-from romkit.arm.take import arm_angles_from_motion, arm_rig_from_skeleton, motion_with_arm_angles
+from romkit.arm.rig import arm_rig_from_skeleton
+from romkit.arm.take import arm_angles_from_motion
+from romkit.arm.write_angles import motion_with_arm_angles
 from romkit.io import read_bvh
 from romkit.rom.features import arm_joint_quaternions, arm_joint_quaternions_from_angles
 from romkit.rom.takes import inserted_tpose_frames

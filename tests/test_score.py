@@ -8,11 +8,11 @@ import numpy as np
 import pytest
 from conftest import SAMPLES, shared
 
+from romkit.arm.joint_limits import jarm_1995_limits
 from romkit.arm.score import DEFAULT_WEIGHTS, score_motion, write_scores_csv
 from romkit.arm.take import arm_angles_from_motion
 from romkit.cli import main
 from romkit.io import read_bvh
-from romkit.rom.reference import jarm_1995_limits
 
 
 def test_scores_are_the_costs_of_the_measured_angles():

@@ -7,7 +7,9 @@ import pytest
 from conftest import SAMPLES, shared
 
 from romkit.arm import NaturalnessCost, solve_ik
-from romkit.arm.swivel_predict import (
+from romkit.io import read_bvh
+from romkit.io.reader import read_motion
+from romkit.posture.swivel_predict import (
     arms_by_gravity,
     physical_limits,
     predict_swivel,
@@ -15,8 +17,6 @@ from romkit.arm.swivel_predict import (
     swivel_error_degrees,
     up_groups,
 )
-from romkit.io import read_bvh
-from romkit.io.reader import read_motion
 from romkit.rom import jarm_1995_limits
 
 DISP = {"displacement": 1.0, "potential": 0.0, "discomfort": 0.0}

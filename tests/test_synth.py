@@ -10,9 +10,10 @@ import pytest
 from conftest import SAMPLES, assert_json_close, assert_takes_match
 
 from romkit.arm.angles import segment_rotations_from_arm_angles
-from romkit.arm.take import arm_angles_from_motion, arm_rig_from_skeleton
+from romkit.arm.joint_limits import jarm_1995_limits
+from romkit.arm.rig import arm_rig_from_skeleton
+from romkit.arm.take import arm_angles_from_motion
 from romkit.io import read_bvh
-from romkit.rom.reference import jarm_1995_limits
 from romkit.synth import (
     IDLE_ARM,
     Exploration,

@@ -63,7 +63,7 @@ def test_grasp_cost_plot_holds_the_solver_trace():
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from romkit.grasp import load_scene, solve_scene
+    from romkit.scene import load_scene, solve_scene
     from romkit.viz import plots
 
     sol = solve_scene(load_scene(SAMPLES / "scenes" / "pen.yaml"))

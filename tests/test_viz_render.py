@@ -119,8 +119,8 @@ def test_pose_from_take(gl, tmp_path):
 def test_grasp_pictures_draw_every_object_and_the_skeleton(tmp_path):
     """The render's scene: other objects (the mug's counter), a skeleton body's bones at
     the grasp (result.bvh's last frame, so they reach the winning wrist)."""
-    from romkit.grasp import load_scene, solve_scene
     from romkit.grasp.primitives import Box
+    from romkit.scene import load_scene, solve_scene
     from romkit.viz.figures import grasp_pose_scene
 
     scenes = Path(__file__).resolve().parents[1] / "mocap_samples" / "scenes"

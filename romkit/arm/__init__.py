@@ -13,6 +13,7 @@ if TYPE_CHECKING:
         arm_angles_from_segment_rotations,
         mirror_rotations,
         segment_rotations_from_arm_angles,
+        thorax_from_directions,
     )
     from romkit.arm.anthropometry import DE_LEVA_1996, DE_LEVA_1996_SOURCE, segment_parameters
     from romkit.arm.costs import (
@@ -36,7 +37,6 @@ if TYPE_CHECKING:
         ArmFK,
         ArmModel,
         segment_directions_from_arm_angles,
-        thorax_from_directions,
     )
 
 __all__ = [
@@ -75,6 +75,7 @@ _WHERE = {
         "arm_angles_from_segment_rotations",
         "mirror_rotations",
         "segment_rotations_from_arm_angles",
+        "thorax_from_directions",
     ),
     "anthropometry": (
         "DE_LEVA_1996",
@@ -105,7 +106,6 @@ _WHERE = {
         "ArmFK",
         "ArmModel",
         "segment_directions_from_arm_angles",
-        "thorax_from_directions",
     ),
 }
 

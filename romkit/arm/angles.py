@@ -58,6 +58,7 @@ __all__ = [
     "segment_rotations_from_arm_angles",
     "shoulder_angles_from_matrix_entries",
     "side_sign",
+    "thorax_from_directions",
     "wrist_angles_from_matrix_entries",
 ]
 
@@ -317,3 +318,31 @@ def arm_angles_from_segment_rotations(
     }
     v4, v5, v6 = wrist_angles_from_matrix_entries(**h)
     return np.stack(np.broadcast_arrays(v0, v1, v2, v3, v4, v5, v6), axis=-1)
+
+
+def thorax_from_directions(up: np.ndarray, left: np.ndarray) -> np.ndarray:
+    """Thorax rotation from an up direction and a direction towards the subject's left.
+
+    ``Y`` is `up` normalised, ``X`` is `left` made orthogonal to it, ``Z = X x Y``
+    (forward).
+
+    Parameters
+    ----------
+    up, left : array-like, shape (..., 3)
+        E.g. neck minus pelvis, and left shoulder minus right shoulder.
+
+    Returns
+    -------
+    ndarray, shape (..., 3, 3)
+        Columns: left, up, forward, in world coordinates.
+    """
+    up = np.asarray(up, dtype=float)
+    left = np.asarray(left, dtype=float)
+    for name, a in (("up", up), ("left", left)):
+        if a.shape[-1:] != (3,):
+            raise ValueError(f"Expected `{name}` to have shape (..., 3), got {a.shape}")
+    y = up / np.linalg.norm(up, axis=-1, keepdims=True)
+    x = left - np.sum(left * y, axis=-1, keepdims=True) * y
+    x = x / np.linalg.norm(x, axis=-1, keepdims=True)
+    z = np.cross(x, y)
+    return np.stack(np.broadcast_arrays(x, y, z), axis=-1)

@@ -15,7 +15,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["DE_LEVA_1996", "DE_LEVA_1996_SOURCE", "SegmentTable", "segment_parameters"]
+__all__ = [
+    "DE_LEVA_1996",
+    "DE_LEVA_1996_SOURCE",
+    "SHOULDER_HALF_WIDTH_RATIO",
+    "SHOULDER_HEIGHT_RATIO",
+    "SegmentTable",
+    "anthropometric_shoulder",
+    "segment_parameters",
+]
 
 DE_LEVA_1996_SOURCE = (
     "de Leva P (1996) Adjustments to Zatsiorsky-Seluyanov's segment inertia parameters. "
@@ -96,3 +104,38 @@ def segment_parameters(
     lengths = np.asarray(t.length_mm) / t.stature_mm * float(stature)
     masses = np.asarray(t.mass_fraction) * float(mass)
     return lengths, masses, np.asarray(t.com_fraction, dtype=float)
+
+
+#: Shoulder joint height and half shoulder width as fractions of stature (Drillis,
+#: Contini & Bluestein 1964, segment lengths as fractions of height, as reproduced in
+#: Winter, Biomechanics and Motor Control of Human Movement, 4th ed., 2009, Fig. 4.1:
+#: shoulder height 0.818 H, shoulder width 0.259 H).
+SHOULDER_HEIGHT_RATIO = 0.818
+SHOULDER_HALF_WIDTH_RATIO = 0.129
+
+
+def anthropometric_shoulder(stature: float, side: str) -> np.ndarray:
+    """Shoulder joint centre of an anthropometric body, world frame, metres.
+
+    The world frame of an anthropometric body has its origin on the floor midway
+    between the feet, Y up, the subject facing +Z, its left along +X. The shoulder is
+    at ``(+-SHOULDER_HALF_WIDTH_RATIO * h, SHOULDER_HEIGHT_RATIO * h, 0)``, ``+`` for
+    the left, ``-`` for the right.
+
+    Parameters
+    ----------
+    stature : float
+        Metres.
+    side : {"left", "right"}
+
+    Returns
+    -------
+    ndarray, shape (3,)
+    """
+    if side not in ("left", "right"):
+        raise ValueError(f"Expected `side` to be 'left' or 'right', got {side!r}")
+    if not (np.isfinite(stature) and stature > 0):
+        raise ValueError(f"Expected `stature` in metres > 0, got {stature!r}")
+    sign = 1.0 if side == "left" else -1.0
+    h = float(stature)
+    return np.array([sign * SHOULDER_HALF_WIDTH_RATIO * h, SHOULDER_HEIGHT_RATIO * h, 0.0])

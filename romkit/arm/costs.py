@@ -12,8 +12,8 @@ from typing import Protocol
 
 import numpy as np
 
+from romkit.arm.joint_limits import JointLimits
 from romkit.arm.model import ArmModel, segment_directions_from_arm_angles
-from romkit.rom.reference import JointLimits
 
 __all__ = [
     "DISCOMFORT_PRESETS",

@@ -7,8 +7,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from romkit.arm.ik import WristPose, solve_ik
+from romkit.arm.joint_limits import JointLimits
 from romkit.arm.model import ArmModel
-from romkit.rom.reference import JointLimits
 
 __all__ = ["FeasibleSwivel", "feasible_swivel"]
 

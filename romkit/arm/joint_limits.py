@@ -27,6 +27,7 @@ from romkit.dofs import ARM_DOF_NAMES
 __all__ = [
     "AAOS_1965",
     "AAOS_1965_SOURCE",
+    "DEFAULT_PHYSICAL_BOUNDS",
     "JARM_1995",
     "JARM_1995_SOURCE",
     "REFERENCE_TABLES",
@@ -248,3 +249,16 @@ def jarm_1995_limits() -> JointLimits:
 def aaos_1965_limits() -> JointLimits:
     """Limits from the AAOS 1965 table."""
     return limits_from_reference("aaos1965")
+
+
+#: Physical bounds ``(A, B)`` of v0..v6 in radians: the domains of the angle
+#: representation (`romkit.arm.angles`), closed.
+DEFAULT_PHYSICAL_BOUNDS: dict[str, tuple[float, float]] = {
+    "shoulder_flexion": (-np.pi / 2, 3 * np.pi / 2),
+    "shoulder_abduction": (-np.pi / 2, 3 * np.pi / 2),
+    "shoulder_internal_rotation": (-np.pi / 2, np.pi / 2),
+    "elbow_flexion": (-np.pi, np.pi),
+    "forearm_pronation": (-np.pi, np.pi),
+    "wrist_palmar_flexion": (-np.pi, np.pi),
+    "wrist_radial_deviation": (-np.pi / 2, np.pi / 2),
+}

@@ -14,43 +14,31 @@ only has to supply ``shoulder``, ``thorax`` (e.g. via `thorax_from_directions`) 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from romkit.arm.angles import segment_rotations_from_arm_angles, side_sign
+from romkit.arm.angles import (
+    segment_rotations_from_arm_angles,
+    side_sign,
+    thorax_from_directions,
+)
 from romkit.arm.anthropometry import segment_parameters
 
-__all__ = ["ArmFK", "ArmModel", "segment_directions_from_arm_angles", "thorax_from_directions"]
+if TYPE_CHECKING:
+    from romkit.arm.rig import ArmRig
+    from romkit.skeleton.model import Skeleton
+    from romkit.skeleton.motion import Motion
+
+__all__ = [
+    "ArmFK",
+    "ArmModel",
+    "arm_model_from_motion",
+    "segment_directions_from_arm_angles",
+    "thorax_from_directions",
+]
 
 STANDARD_GRAVITY = 9.80665
-
-
-def thorax_from_directions(up: np.ndarray, left: np.ndarray) -> np.ndarray:
-    """Thorax rotation from an up direction and a direction towards the subject's left.
-
-    ``Y`` is `up` normalised, ``X`` is `left` made orthogonal to it, ``Z = X x Y``
-    (forward).
-
-    Parameters
-    ----------
-    up, left : array-like, shape (..., 3)
-        E.g. neck minus pelvis, and left shoulder minus right shoulder.
-
-    Returns
-    -------
-    ndarray, shape (..., 3, 3)
-        Columns: left, up, forward, in world coordinates.
-    """
-    up = np.asarray(up, dtype=float)
-    left = np.asarray(left, dtype=float)
-    for name, a in (("up", up), ("left", left)):
-        if a.shape[-1:] != (3,):
-            raise ValueError(f"Expected `{name}` to have shape (..., 3), got {a.shape}")
-    y = up / np.linalg.norm(up, axis=-1, keepdims=True)
-    x = left - np.sum(left * y, axis=-1, keepdims=True) * y
-    x = x / np.linalg.norm(x, axis=-1, keepdims=True)
-    z = np.cross(x, y)
-    return np.stack(np.broadcast_arrays(x, y, z), axis=-1)
 
 
 def segment_directions_from_arm_angles(v: np.ndarray) -> tuple[np.ndarray, ...]:
@@ -229,10 +217,8 @@ class ArmModel:
 
         See Also
         --------
-        romkit.arm.take.arm_model_from_motion
+        arm_model_from_motion
         """
-        from romkit.arm.take import arm_model_from_motion
-
         return arm_model_from_motion(motion, side, frame, mass=mass, sex=sex, rig=rig)
 
     # ----------------------------------------------------------------- frames
@@ -295,3 +281,56 @@ class ArmModel:
         h = w - l3 * (r_ha[..., :, 1] @ t.T)
         sh = np.broadcast_to(self.shoulder, e.shape).copy()
         return ArmFK(sh, e, w, h, t @ r_ha)
+
+
+def arm_model_from_motion(
+    motion: Motion | Skeleton,
+    side: str,
+    frame: int = 0,
+    *,
+    mass: float = 70.0,
+    sex: str = "male",
+    rig: ArmRig | None = None,
+) -> ArmModel:
+    """An `ArmModel` with the skeleton's segment lengths, placed as in one frame.
+
+    Parameters
+    ----------
+    motion : Motion or Skeleton
+        A take (the shoulder and thorax of `frame`) or a skeleton (its rest pose).
+    side : {"left", "right"}
+    frame : int
+    mass : float
+        Body mass in kg for de Leva's segment masses (70 kg by default).
+    sex : {"male", "female"}
+        For de Leva's mass fractions and centres of mass.
+    rig : ArmRig, optional
+
+    Notes
+    -----
+    A skeleton without a hand segment (no joint or End Site beyond the wrist)
+    gets de Leva's hand length for its height.
+    """
+    # the rig and the take's trajectory: imported here, they are only needed for this
+    from romkit.arm.rig import arm_rig_from_skeleton
+    from romkit.arm.take import arm_trajectory_from_motion, resolve_arm_rig
+    from romkit.skeleton.kinematics import rest_pose_positions, standing_height
+    from romkit.skeleton.motion import Motion
+
+    sk = motion.skeleton if isinstance(motion, Motion) else motion
+    if isinstance(motion, Motion):
+        rig = resolve_arm_rig(motion, side, rig)
+    elif rig is None:
+        rig = arm_rig_from_skeleton(sk, side)
+    if isinstance(motion, Motion):
+        traj = arm_trajectory_from_motion(motion[frame], side, rig=rig)
+        shoulder, thorax = traj.shoulder[0], traj.thorax[0]
+    else:
+        shoulder = rest_pose_positions(sk)[0][rig.chain.shoulder]
+        thorax = rig.thorax_local
+    stature = rig.calibration.height() if rig.calibration is not None else standing_height(sk)
+    lengths_dl, masses, com = segment_parameters(stature, mass, sex)
+    lengths = rig.lengths.copy()
+    if lengths[2] <= 0:
+        lengths[2] = lengths_dl[2]
+    return ArmModel(side, shoulder, thorax, lengths, masses, com)

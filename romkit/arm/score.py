@@ -12,9 +12,10 @@ import numpy as np
 
 from romkit.arm.angles import ARM_DOF_NAMES
 from romkit.arm.costs import DensityModel, NaturalnessCost
-from romkit.arm.take import arm_angles_from_motion, arm_model_from_motion, resolve_arm_rig
+from romkit.arm.joint_limits import JointLimits, jarm_1995_limits
+from romkit.arm.model import arm_model_from_motion
+from romkit.arm.take import arm_angles_from_motion, resolve_arm_rig
 from romkit.io.atomic import atomic_write
-from romkit.rom.reference import JointLimits, jarm_1995_limits
 from romkit.skeleton.motion import Motion
 
 __all__ = [

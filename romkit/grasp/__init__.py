@@ -1,4 +1,9 @@
-"""Grasp synthesis: scenes, primitives, the hand model, candidates and the swivel search."""
+"""Grasp synthesis: primitives, the hand model, candidates, closing and solving one grasp.
+
+The scene file format and solving a scene moved to `romkit.scene`, the swivel search
+to `romkit.posture` (docs/architecture.md); their old names here still resolve, with a
+DeprecationWarning, for one release.
+"""
 
 from __future__ import annotations
 
@@ -13,9 +18,6 @@ if TYPE_CHECKING:
     from romkit.grasp.hand import HandModel
     from romkit.grasp.pipeline import GraspResult, solve_grasp
     from romkit.grasp.primitives import Box, Capsule, Cylinder, Sphere
-    from romkit.grasp.scene import Scene, SceneError, load_scene, scene_from_dict
-    from romkit.grasp.scene_solve import SceneSolution, result_dict, solve_scene, write_results
-    from romkit.grasp.solver import SwivelSearchResult, search_swivel
 
 __all__ = [
     "GRASP_TYPES",
@@ -26,23 +28,13 @@ __all__ = [
     "GraspType",
     "HandGrasp",
     "HandModel",
-    "Scene",
-    "SceneError",
-    "SceneSolution",
     "Sphere",
-    "SwivelSearchResult",
     "candidate_rotations",
     "candidate_wrist_poses",
     "close_hand",
     "grasp_frame",
-    "load_scene",
-    "result_dict",
-    "scene_from_dict",
-    "search_swivel",
     "solve_grasp",
-    "solve_scene",
     "wrist_in_grasp_frame",
-    "write_results",
 ]
 
 _WHERE = {
@@ -71,22 +63,15 @@ _WHERE = {
         "Cylinder",
         "Sphere",
     ),
-    "scene": (
-        "Scene",
-        "SceneError",
-        "load_scene",
-        "scene_from_dict",
-    ),
-    "scene_solve": (
-        "SceneSolution",
-        "result_dict",
-        "solve_scene",
-        "write_results",
-    ),
-    "solver": (
-        "SwivelSearchResult",
-        "search_swivel",
-    ),
 }
 
-__getattr__, __dir__ = lazy_exports(__name__, globals(), _WHERE)
+# Moved to higher layers (issue 15): resolve with a DeprecationWarning until romkit 0.3.
+_MOVED = {
+    **dict.fromkeys(("Scene", "SceneError", "load_scene", "scene_from_dict"), "romkit.scene.model"),
+    **dict.fromkeys(
+        ("SceneSolution", "result_dict", "solve_scene", "write_results"), "romkit.scene.solve"
+    ),
+    **dict.fromkeys(("SwivelSearchResult", "search_swivel"), "romkit.posture.swivel"),
+}
+
+__getattr__, __dir__ = lazy_exports(__name__, globals(), _WHERE, _MOVED)

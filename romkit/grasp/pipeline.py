@@ -18,6 +18,7 @@ import numpy as np
 
 from romkit.arm.costs import NaturalnessCost
 from romkit.arm.ik import WristPose
+from romkit.arm.joint_limits import JointLimits, jarm_1995_limits
 from romkit.arm.model import ArmModel
 from romkit.grasp.closing import HandGrasp, close_hand
 from romkit.grasp.frames import candidate_angles, candidate_rotations, candidate_wrist_poses
@@ -29,8 +30,7 @@ from romkit.grasp.grasp_types import (
     wrist_in_grasp_frame,
 )
 from romkit.grasp.hand import HandModel
-from romkit.grasp.solver import SwivelSearchResult, search_swivel
-from romkit.rom.reference import JointLimits, jarm_1995_limits
+from romkit.posture.swivel import SwivelSearchResult, search_swivel
 
 __all__ = ["PENETRATION_TOLERANCE", "GraspResult", "solve_grasp", "wrap_axis_for"]
 
@@ -178,7 +178,7 @@ def solve_grasp(
     axes, range_rad, step_rad
         The candidate rotations of the grasp frame.
     method, n_scan, n_basins, tol, max_iter
-        The swivel search (`romkit.grasp.solver.search_swivel`).
+        The swivel search (`romkit.posture.swivel.search_swivel`).
 
     Raises
     ------

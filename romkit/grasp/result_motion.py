@@ -5,14 +5,11 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial.transform import Rotation, Slerp
 
+from romkit.arm.anthropometry import anthropometric_shoulder
 from romkit.arm.model import ArmModel
-from romkit.arm.take import (
-    arm_angles_from_motion,
-    arm_rig_from_skeleton,
-    motion_with_arm_angles,
-    resolve_arm_rig,
-)
-from romkit.grasp.scene import anthropometric_shoulder
+from romkit.arm.rig import arm_rig_from_skeleton
+from romkit.arm.take import arm_angles_from_motion, resolve_arm_rig
+from romkit.arm.write_angles import motion_with_arm_angles
 from romkit.skeleton.hands import find_fingers
 from romkit.skeleton.kinematics import forward_kinematics
 from romkit.skeleton.model import Skeleton

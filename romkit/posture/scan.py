@@ -2,7 +2,7 @@
 
 Everything here works on flat arrays of *items* (feasible arcs, scan samples, brackets),
 each tagged with the index of the wrist pose it belongs to, so that all candidates are
-processed together. `romkit.grasp.solver` assembles them into `search_swivel`.
+processed together. `romkit.posture.swivel` assembles them into `search_swivel`.
 """
 
 from __future__ import annotations

@@ -45,9 +45,9 @@ import numpy as np
 from romkit.arm.costs import NaturalnessCost
 from romkit.arm.feasible import feasible_swivel
 from romkit.arm.ik import IKReason, WristPose, solve_ik
+from romkit.arm.joint_limits import JointLimits
 from romkit.arm.model import ArmModel
-from romkit.grasp.search import feasible_arcs, golden_lockstep, group_starts, scan_basins
-from romkit.rom.reference import JointLimits
+from romkit.posture.scan import feasible_arcs, golden_lockstep, group_starts, scan_basins
 
 __all__ = [
     "METHODS",

@@ -28,10 +28,10 @@ from numpy.typing import ArrayLike
 
 from romkit.arm.costs import NaturalnessCost
 from romkit.arm.ik import WristPose, solve_ik, swivel_angle_from_positions
-from romkit.arm.model import ArmModel
-from romkit.arm.take import arm_model_from_motion, arm_trajectory_from_motion, resolve_arm_rig
-from romkit.rom.limits import DEFAULT_PHYSICAL_BOUNDS
-from romkit.rom.reference import JointLimits
+from romkit.arm.joint_limits import DEFAULT_PHYSICAL_BOUNDS, JointLimits
+from romkit.arm.model import ArmModel, arm_model_from_motion
+from romkit.arm.take import arm_trajectory_from_motion, resolve_arm_rig
+from romkit.posture.swivel import search_swivel
 from romkit.skeleton.motion import Motion
 
 __all__ = [
@@ -225,11 +225,10 @@ def predict_swivel(
         `physical_limits` by default.
     gravity : {"recorded", "thorax"}
     method : str
-        Of `romkit.grasp.solver.search_swivel`.
+        Of `romkit.posture.swivel.search_swivel`.
     chunk : int
         Frames per search call.
     """
-    from romkit.grasp.solver import search_swivel  # grasp imports arm: import late
 
     relaxed = physical_limits() if relaxed is None else relaxed
     n = rec.phi.shape[0]

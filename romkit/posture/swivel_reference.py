@@ -1,4 +1,4 @@
-"""Per-candidate reference of `romkit.grasp.solver.search_swivel`, in plain Python loops.
+"""Per-candidate reference of `romkit.posture.swivel.search_swivel`, in plain Python loops.
 
 It follows the same algorithm one candidate, one arc, one scan sample and one golden
 step at a time, with scalar bookkeeping, so tests can check that the lockstep search
@@ -16,9 +16,10 @@ import numpy as np
 from romkit.arm.costs import NaturalnessCost
 from romkit.arm.feasible import feasible_swivel
 from romkit.arm.ik import WristPose, solve_ik
+from romkit.arm.joint_limits import JointLimits
 from romkit.arm.model import ArmModel
-from romkit.grasp.search import GOLDEN_RATIO, REFINE_ANGLE, REFINE_DEPTH, golden_iterations
-from romkit.grasp.solver import (
+from romkit.posture.scan import GOLDEN_RATIO, REFINE_ANGLE, REFINE_DEPTH, golden_iterations
+from romkit.posture.swivel import (
     ARC_MARGIN,
     NO_FINITE_COST,
     SwivelSearchResult,
@@ -26,7 +27,6 @@ from romkit.grasp.solver import (
     infeasible_reasons,
     wrap_angle,
 )
-from romkit.rom.reference import JointLimits
 
 __all__ = ["search_swivel_single"]
 

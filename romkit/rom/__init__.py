@@ -7,6 +7,18 @@ from typing import TYPE_CHECKING
 from romkit._lazy import lazy_exports
 
 if TYPE_CHECKING:
+    from romkit.arm.joint_limits import (
+        AAOS_1965,
+        AAOS_1965_SOURCE,
+        JARM_1995,
+        JARM_1995_SOURCE,
+        REFERENCE_TABLES,
+        ClinicalMeasure,
+        JointLimits,
+        aaos_1965_limits,
+        jarm_1995_limits,
+        limits_from_reference,
+    )
     from romkit.rom.circular import CircularKDE
     from romkit.rom.density import SwingTwistDensity
     from romkit.rom.fitting import FitResult, fit_takes
@@ -19,18 +31,6 @@ if TYPE_CHECKING:
     )
     from romkit.rom.model import RomModel
     from romkit.rom.modelfile import RomModelFileError
-    from romkit.rom.reference import (
-        AAOS_1965,
-        AAOS_1965_SOURCE,
-        JARM_1995,
-        JARM_1995_SOURCE,
-        REFERENCE_TABLES,
-        ClinicalMeasure,
-        JointLimits,
-        aaos_1965_limits,
-        jarm_1995_limits,
-        limits_from_reference,
-    )
     from romkit.rom.sphere import SphereKDE
     from romkit.rom.swing_twist import quat_from_swing_twist, swing_twist_from_quat
     from romkit.rom.takes import inserted_tpose_frames
@@ -79,7 +79,7 @@ _WHERE = {
     ),
     "model": ("RomModel",),
     "modelfile": ("RomModelFileError",),
-    "reference": (
+    "romkit.arm.joint_limits": (
         "AAOS_1965",
         "AAOS_1965_SOURCE",
         "JARM_1995",

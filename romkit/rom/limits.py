@@ -98,8 +98,8 @@ import numpy as np
 from scipy.special import expit, log_ndtr, logit, ndtr
 
 from romkit.arm.angles import ARM_DOF_NAMES
+from romkit.arm.joint_limits import DEFAULT_PHYSICAL_BOUNDS, JointLimits, jarm_1995_limits
 from romkit.errors import RomkitWarning
-from romkit.rom.reference import JointLimits, jarm_1995_limits
 
 __all__ = [
     "AUTOCORR_FACTOR",
@@ -118,17 +118,6 @@ __all__ = [
 
 _PI = np.pi
 
-#: Physical bounds ``(A, B)`` of v0..v6 in radians: the domains of the angle
-#: representation (`romkit.arm.angles`), closed.
-DEFAULT_PHYSICAL_BOUNDS: dict[str, tuple[float, float]] = {
-    "shoulder_flexion": (-_PI / 2, 3 * _PI / 2),
-    "shoulder_abduction": (-_PI / 2, 3 * _PI / 2),
-    "shoulder_internal_rotation": (-_PI / 2, _PI / 2),
-    "elbow_flexion": (-_PI, _PI),
-    "forearm_pronation": (-_PI, _PI),
-    "wrist_palmar_flexion": (-_PI, _PI),
-    "wrist_radial_deviation": (-_PI / 2, _PI / 2),
-}
 #: Bounds of one angle of unknown name: the union of the arm angles' domains.
 _FALLBACK_BOUNDS = (-_PI, 3 * _PI / 2)
 #: Range of the noise standard deviation in radians (log-uniform prior).

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from romkit.arm.joint_limits import jarm_1995_limits
 from romkit.rom.model import RomModel
-from romkit.rom.reference import jarm_1995_limits
 
 __all__ = ["format_model_report", "model_report_dict"]
 

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from romkit.arm.take import arm_angles_from_motion, arm_rig_from_skeleton
+from romkit.arm.rig import arm_rig_from_skeleton
+from romkit.arm.take import arm_angles_from_motion
 from romkit.skeleton.arms import find_arm
 from romkit.skeleton.motion import Motion
 

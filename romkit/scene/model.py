@@ -8,7 +8,7 @@ at once, each on its own line naming its key path and what was expected::
 
 The result is a `Scene` of plain frozen dataclasses in SI units (metres, radians).
 The format is documented in ``docs/scene-format.md``. The parts are defined in
-`romkit.grasp.scene_specs`, the parsing of each section is in `romkit.grasp.scene_parse`.
+`romkit.scene.specs`, the parsing of each section is in `romkit.scene.parse`.
 """
 
 from __future__ import annotations
@@ -19,9 +19,14 @@ from pathlib import Path
 
 import numpy as np
 
+from romkit.arm.anthropometry import (
+    SHOULDER_HALF_WIDTH_RATIO,
+    SHOULDER_HEIGHT_RATIO,
+    anthropometric_shoulder,
+)
 from romkit.errors import RomkitWarning
-from romkit.grasp.scene_parse import parse_scene
-from romkit.grasp.scene_specs import (
+from romkit.scene.parse import parse_scene
+from romkit.scene.specs import (
     BodySpec,
     CandidateSpec,
     CostSpec,
@@ -32,7 +37,7 @@ from romkit.grasp.scene_specs import (
     SolverSpec,
     _Spec,
 )
-from romkit.grasp.scene_yaml import MAX_SCENE_BYTES, MAX_SCENE_DEPTH, read_scene_data
+from romkit.scene.yamlfile import MAX_SCENE_BYTES, MAX_SCENE_DEPTH, read_scene_data
 
 __all__ = [
     "MAX_SCENE_BYTES",
@@ -54,13 +59,6 @@ __all__ = [
     "load_scene",
     "scene_from_dict",
 ]
-
-#: Shoulder joint height and half shoulder width as fractions of stature (Drillis,
-#: Contini & Bluestein 1964, segment lengths as fractions of height, as reproduced in
-#: Winter, Biomechanics and Motor Control of Human Movement, 4th ed., 2009, Fig. 4.1:
-#: shoulder height 0.818 H, shoulder width 0.259 H).
-SHOULDER_HEIGHT_RATIO = 0.818
-SHOULDER_HALF_WIDTH_RATIO = 0.129
 
 
 class SceneError(ValueError):
@@ -192,33 +190,6 @@ class Scene(_Spec):
                 "render": o.render,
             },
         }
-
-
-def anthropometric_shoulder(stature: float, side: str) -> np.ndarray:
-    """Shoulder joint centre of an anthropometric body, world frame, metres.
-
-    The world frame of an anthropometric body has its origin on the floor midway
-    between the feet, Y up, the subject facing +Z, its left along +X. The shoulder is
-    at ``(+-SHOULDER_HALF_WIDTH_RATIO * h, SHOULDER_HEIGHT_RATIO * h, 0)``, ``+`` for
-    the left, ``-`` for the right.
-
-    Parameters
-    ----------
-    stature : float
-        Metres.
-    side : {"left", "right"}
-
-    Returns
-    -------
-    ndarray, shape (3,)
-    """
-    if side not in ("left", "right"):
-        raise ValueError(f"Expected `side` to be 'left' or 'right', got {side!r}")
-    if not (np.isfinite(stature) and stature > 0):
-        raise ValueError(f"Expected `stature` in metres > 0, got {stature!r}")
-    sign = 1.0 if side == "left" else -1.0
-    h = float(stature)
-    return np.array([sign * SHOULDER_HALF_WIDTH_RATIO * h, SHOULDER_HEIGHT_RATIO * h, 0.0])
 
 
 def _build(data: object, base_dir: Path, source: str, path: Path | None) -> Scene:

@@ -1,8 +1,8 @@
-"""Parsing of each section of a scene into the dataclasses of `romkit.grasp.scene`.
+"""Parsing of each section of a scene into the dataclasses of `romkit.scene.model`.
 
 `parse_scene` checks everything it can, recording each problem under its key path
-(`romkit.grasp.scene_schema.Checker`), and returns the `Scene` fields, the problems
-and the unit warnings; `romkit.grasp.scene` raises and warns.
+(`romkit.scene.schema.Checker`), and returns the `Scene` fields, the problems
+and the unit warnings; `romkit.scene.model` raises and warns.
 """
 
 from __future__ import annotations
@@ -13,8 +13,8 @@ from pathlib import Path
 import numpy as np
 
 from romkit.arm.score import DEFAULT_WEIGHTS
-from romkit.grasp.scene_schema import UNIT_SCALE, Checker, item, show, sub
-from romkit.grasp.scene_specs import (
+from romkit.scene.schema import UNIT_SCALE, Checker, item, show, sub
+from romkit.scene.specs import (
     BodySpec,
     CandidateSpec,
     CostSpec,
@@ -24,7 +24,7 @@ from romkit.grasp.scene_specs import (
     OutputSpec,
     SolverSpec,
 )
-from romkit.grasp.scene_surface import parse_grasp_point
+from romkit.scene.surface import parse_grasp_point
 
 __all__ = [
     "GRASP_TYPES",

@@ -4,7 +4,7 @@ A `Checker` reads values out of the plain data `yaml.safe_load` gives and record
 problem, under the value's key path (``objects[1].radius``), for each one that does not
 fit; the getters then return ``None`` and parsing goes on, so a scene with several
 mistakes reports all of them at once. Lengths are converted from the scene's unit to
-metres, angles from degrees to radians. `romkit.grasp.scene` turns the problems into a
+metres, angles from degrees to radians. `romkit.scene.model` turns the problems into a
 `SceneError` and the unit warnings into `SceneUnitWarning`.
 """
 

@@ -12,17 +12,17 @@ from typing import Any
 import numpy as np
 
 from romkit.arm.costs import NaturalnessCost
+from romkit.arm.joint_limits import jarm_1995_limits
 from romkit.arm.model import ArmModel
 from romkit.arm.take import resolve_arm_rig
 from romkit.dofs import ARM_DOF_NAMES
 from romkit.grasp.hand import HandModel
 from romkit.grasp.pipeline import GraspResult, solve_grasp
 from romkit.grasp.result_motion import REACH_FRAMES, RESULT_FPS, grasp_motion
-from romkit.grasp.scene import Scene
 from romkit.io.atomic import FileSet, write_text
 from romkit.io.bvh_write import write_bvh
 from romkit.io.jsontext import json_text
-from romkit.rom.reference import jarm_1995_limits
+from romkit.scene.model import Scene
 from romkit.skeleton.kinematics import standing_height
 from romkit.skeleton.motion import Motion
 

@@ -1,7 +1,7 @@
 """Plain frozen dataclasses of a grasp scene's parts, in SI units (metres, radians).
 
 They compare with a tolerance: numbers agree to 1e-12 (relative or absolute), so the
-same scene written in cm and in m gives equal specs. `romkit.grasp.scene` builds them
+same scene written in cm and in m gives equal specs. `romkit.scene.model` builds them
 from scene files; see there and ``docs/scene-format.md``.
 """
 
@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from romkit.grasp.scene_surface import surface_point
+from romkit.scene.surface import surface_point
 
 __all__ = [
     "BodySpec",
@@ -123,7 +123,7 @@ class BodySpec(_Spec):
         """
         if self.kind != "anthropometric":
             raise ValueError("A skeleton body's shoulder comes from the take; see ArmModel")
-        from romkit.grasp.scene import anthropometric_shoulder
+        from romkit.arm.anthropometry import anthropometric_shoulder
 
         return anthropometric_shoulder(self.stature, side)
 
@@ -208,7 +208,7 @@ class GraspPointSpec(_Spec):
         For ``surface``: the shape's surface coordinates, lengths in metres, angles in
         radians (sphere ``polar``, ``azimuth``; cylinder ``height``, ``angle`` or
         ``cap``, ``radius_fraction``, ``angle``; box ``face``, ``u``, ``v``; capsule
-        ``t``, ``angle``; see `romkit.grasp.scene_surface`). The names and units are
+        ``t``, ``angle``; see `romkit.scene.surface`). The names and units are
         those of the primitives' ``surface_point``. Empty for ``near``.
     near : ndarray, shape (3,), or None
         For ``near``: a world point, metres, to project onto the surface.

@@ -32,7 +32,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from romkit.grasp.scene_schema import Checker, show, sub
+from romkit.scene.schema import Checker, show, sub
 
 __all__ = ["BOX_FACES", "SURFACE_KEYS", "parse_grasp_point", "surface_point"]
 

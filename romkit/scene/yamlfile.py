@@ -5,7 +5,7 @@ Python tags) after checking its size; the loader counts the nesting depth as it
 composes (so the recursive composer can never exhaust Python's stack) and refuses an
 alias inside the value it names; a key given twice in one mapping is a problem at its
 key path.
-`romkit.grasp.scene` turns the problems into a `SceneError`.
+`romkit.scene.model` turns the problems into a `SceneError`.
 """
 
 from __future__ import annotations

@@ -5,7 +5,7 @@ A `SyntheticROM` is a set of arm postures, in romkit's anatomical angles v0..v6
 deviation of the measurement noise added to them. It is the intersection of
 
 1. **the box** ``lower <= v <= upper`` (default: the JARM 1995 clinical limits,
-   `romkit.rom.reference.jarm_1995_limits`, in degrees v0 [-50, 180],
+   `romkit.arm.joint_limits.jarm_1995_limits`, in degrees v0 [-50, 180],
    v1 [0, 180], v2 [-60, 80], v3 [-5, 145], v4 [-90, 90], v5 [-70, 90],
    v6 [-55, 25]);
 2. **the shoulder swing cone**, a region of the (v0, v1) plane, i.e. of the
@@ -52,7 +52,7 @@ from dataclasses import dataclass, field, fields
 import numpy as np
 
 from romkit.arm.angles import ARM_DOF_NAMES
-from romkit.rom.reference import JARM_1995_SOURCE, jarm_1995_limits
+from romkit.arm.joint_limits import JARM_1995_SOURCE, jarm_1995_limits
 
 __all__ = ["DEFAULT_SIGMA", "SyntheticROM", "default_swing_knots", "humerus_direction"]
 

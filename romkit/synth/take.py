@@ -25,7 +25,8 @@ from pathlib import Path
 import numpy as np
 
 from romkit.arm.angles import ARM_DOF_NAMES
-from romkit.arm.take import arm_rig_from_skeleton, motion_with_arm_angles
+from romkit.arm.rig import arm_rig_from_skeleton
+from romkit.arm.write_angles import motion_with_arm_angles
 from romkit.io.atomic import FileSet, write_text
 from romkit.io.bvh_write import write_bvh
 from romkit.io.jsontext import json_text

@@ -74,7 +74,7 @@ def plot_limits(
     k = v.shape[1]
     lim, learnt = _as_limits(model_or_limits)
     if isinstance(reference, str):
-        from romkit.rom.reference import jarm_1995_limits
+        from romkit.arm.joint_limits import jarm_1995_limits
 
         if reference != "jarm":
             raise ValueError(f'Expected reference JointLimits, "jarm" or None, got {reference!r}')
