@@ -32,7 +32,7 @@ LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("grasp", ("romkit.grasp",)),
     ("scene", ("romkit.scene",)),
     ("viz", ("romkit.viz",)),
-    ("cli", ("romkit.cli", "romkit.clidoc", "romkit.__main__")),
+    ("cli", ("romkit.cli", "romkit.cli_commands", "romkit.clidoc", "romkit.__main__")),
 )
 
 #: Modules with a ``_MOVED`` table: names that moved out, resolved lazily with a
@@ -44,13 +44,9 @@ MAX_LINES = 400
 #: Modules still over `MAX_LINES`, with their size when listed: this list may only
 #: shrink (a module on it may not grow).
 OVER_LIMIT: dict[str, int] = {
-    "romkit.cli": 712,
     "romkit.grasp.primitives": 425,
-    "romkit.io.bvh": 575,
     "romkit.rom.density": 525,
     "romkit.rom.kernels": 408,
-    "romkit.rom.limits": 1254,
-    "romkit.skeleton.arms": 516,
 }
 
 

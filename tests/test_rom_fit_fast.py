@@ -21,10 +21,10 @@ from romkit.rom.kernels import (
 from romkit.rom.limits import (
     BIN_FRACTION,
     ConvergenceWarning,
-    _LogPosterior,
     bin_samples,
     endpoint_log_likelihood,
 )
+from romkit.rom.limits_posterior import _LogPosterior
 
 BOUNDS = (-np.pi, np.pi)
 

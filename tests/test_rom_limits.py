@@ -16,16 +16,16 @@ from romkit.arm.angles import ARM_DOF_NAMES
 from romkit.arm.joint_limits import JointLimits
 from romkit.errors import RomkitWarning
 from romkit.rom.limits import (
-    DEFAULT_PHYSICAL_BOUNDS,
     ConvergenceWarning,
+    DEFAULT_PHYSICAL_BOUNDS,
     EndpointEstimator,
     LearntLimits,
-    _LogPosterior,
     endpoint_log_likelihood,
     endpoint_log_pdf,
     estimate_limits,
     log_gauss_mass,
 )
+from romkit.rom.limits_posterior import _LogPosterior
 
 BOUNDS = (-np.pi, np.pi)
 

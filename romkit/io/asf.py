@@ -91,7 +91,7 @@ from romkit.errors import RomkitWarning
 from romkit.io.amc import local_quaternions, parse_amc, root_translations
 from romkit.io.asf_parse import read_asf
 from romkit.io.asf_skeleton import ASFBone, ASFSkeleton, build_skeleton, rest_extent
-from romkit.io.units import detect_unit, scale_from_unit
+from romkit.io.units import unit_and_scale
 from romkit.skeleton.motion import Motion
 
 __all__ = [
@@ -187,11 +187,4 @@ def read_asf_skeleton(
 
 def _unit_and_scale(asf: ASFSkeleton, unit: str, scale: float | None) -> tuple[str, float]:
     """The unit name and metres per file unit that `read_asf_amc` was asked for."""
-    if scale is not None:
-        scale = float(scale)
-        if not (np.isfinite(scale) and scale > 0):
-            raise ValueError(f"Expected a positive `scale`, got {scale!r}")
-        return ("custom" if unit == "auto" else unit), scale
-    if unit == "auto":
-        return detect_unit(rest_extent(asf))
-    return unit, scale_from_unit(unit)
+    return unit_and_scale(unit, scale, lambda: rest_extent(asf))

@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
-__all__ = ["HUMAN_HEIGHT", "UNIT_SCALES", "detect_unit", "scale_from_unit"]
+__all__ = ["HUMAN_HEIGHT", "UNIT_SCALES", "detect_unit", "scale_from_unit", "unit_and_scale"]
 
 #: Metres per file unit. ``"cmu"`` is the CMU database's unit, 1/0.45 inch.
 UNIT_SCALES: dict[str, float] = {
@@ -60,3 +62,33 @@ def detect_unit(extent: float) -> tuple[str, float]:
     err = [abs(np.log(extent * UNIT_SCALES[u] / HUMAN_HEIGHT)) for u in names]
     best = names[int(np.argmin(err))]
     return best, UNIT_SCALES[best]
+
+
+def unit_and_scale(
+    unit: str, scale: float | None, extent: Callable[[], float]
+) -> tuple[str, float]:
+    """The unit name and metres per file unit a reader was asked for.
+
+    Parameters
+    ----------
+    unit : {"auto", "m", "cm", "mm", "inch", "cmu"}
+        ``"auto"`` detects the unit from the body's size (`detect_unit`).
+    scale : float, optional
+        Metres per file unit; overrides `unit` (whose name is kept, ``"custom"`` for
+        ``"auto"``).
+    extent : callable
+        Returns the body's extent in file units; called only for ``unit="auto"``.
+
+    Returns
+    -------
+    unit : str
+    scale : float
+    """
+    if scale is not None:
+        scale = float(scale)
+        if not (np.isfinite(scale) and scale > 0):
+            raise ValueError(f"Expected a positive `scale`, got {scale!r}")
+        return ("custom" if unit == "auto" else unit), scale
+    if unit == "auto":
+        return detect_unit(extent())
+    return unit, scale_from_unit(unit)

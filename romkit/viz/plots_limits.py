@@ -17,7 +17,7 @@ def _as_limits(model_or_limits):
 
 
 def _learnt_pdf(lim, i: int, x: np.ndarray) -> np.ndarray:
-    from romkit.rom.limits import endpoint_log_pdf
+    from romkit.rom.limits_likelihood import endpoint_log_pdf
 
     dl = 0.0 if lim.dwell_lower is None else lim.dwell_lower[i]
     du = 0.0 if lim.dwell_upper is None else lim.dwell_upper[i]

@@ -1,0 +1,356 @@
+"""Learnt joint limits, the sampler: `EndpointEstimator` fits one angle's endpoints with emcee.
+
+The model is described in `romkit.rom.limits_likelihood`, the posterior, its fast
+evaluation and the walkers' start in `romkit.rom.limits_posterior`.
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+
+from romkit.errors import RomkitWarning
+from romkit.rom.limits_likelihood import (
+    _FALLBACK_BOUNDS,
+    BIN_FRACTION,
+    DEFAULT_SIGMA_BOUNDS,
+    bin_samples,
+    endpoint_log_pdf,
+)
+from romkit.rom.limits_posterior import _LogPosterior, _Unbounded, start_point
+
+__all__ = ["AUTOCORR_FACTOR", "ConvergenceWarning", "EndpointEstimator"]
+
+#: A chain is converged when it is at least this many autocorrelation times long.
+AUTOCORR_FACTOR = 50.0
+
+
+class ConvergenceWarning(RomkitWarning):
+    """An MCMC chain is shorter than `AUTOCORR_FACTOR` autocorrelation times."""
+
+
+# --------------------------------------------------------------------------------------
+# Estimator
+# --------------------------------------------------------------------------------------
+
+
+def _as_rng(random_state) -> np.random.Generator:
+    if isinstance(random_state, np.random.RandomState):
+        return np.random.default_rng(random_state.randint(0, 2**31 - 1))
+    return np.random.default_rng(random_state)
+
+
+class EndpointEstimator:
+    """Bayesian endpoints ``[L, U]`` and noise ``sigma`` of one angle's observed range.
+
+    Parameters
+    ----------
+    n_walkers : int, default 32
+        Number of emcee walkers (at least twice the number of parameters: 10 with
+        dwell, 6 without).
+    n_steps : int, default 1000
+        Steps kept after burn-in. Convergence needs ``n_steps >= 50 * tau``; with the
+        differential-evolution moves used (and ``sigma`` sampled as a logit), ``tau`` is
+        about 10-18 steps.
+    n_burn : int, default 100
+        Burn-in steps, discarded.
+    max_steps : int, optional
+        A chain still shorter than ``50 * tau`` after `n_steps` is extended (to about
+        ``55 * tau``) up to this many kept steps; default ``3 * n_steps``.
+    dwell : bool, default False
+        Model end-range dwell: point masses of weights ``wL, wU`` at the endpoints (see
+        the module docstring, also for why it is off by default). Data that rest at the
+        limits put the plain model's endpoints about two sigmas too far out with too
+        small a ``sigma``; the dwell model corrects that when the rests are at the limits.
+        ``False`` fits the plain noisy uniform, exactly the model of earlier versions.
+    outlier_fraction : float, default 1e-3
+        Fixed weight ``eps`` of the uniform outlier component over the physical bounds
+        (marker swaps); 0 switches it off. A sparse tail of the motion whose density is
+        below about ``eps / (B - A)`` is explained as outliers too (see `outlier_share_`).
+    prior : {"flat", "clinical"}, default "flat"
+        Flat in ``A <= L < U <= B`` (and log-uniform in ``sigma``), or that times weak
+        normal priors on ``L`` and ``U`` centred on `prior_limits`.
+    prior_limits : (float, float), optional
+        Centres ``(l_ref, u_ref)`` in radians of the clinical prior; required with
+        ``prior="clinical"``.
+    prior_scale : float, default radians(30)
+        Standard deviation in radians of the clinical prior.
+    physical_bounds : (float, float), optional
+        ``(A, B)`` in radians; defaults to ``(-pi, 3 pi / 2)``, the union of the arm
+        angles' domains (`estimate_limits` passes each angle's own domain).
+    sigma_bounds : (float, float), default (1e-4, 0.1)
+        Range of ``sigma`` in radians.
+    max_samples : int, optional
+        Fit a random subset of at most this many samples (for 1e5+ frames). Off by
+        default: the likelihood is exact and only samples near the endpoints cost.
+    thin : int, default 1
+        Keep every `thin`-th step in `chain_`.
+    random_state : None, int or numpy Generator
+        Seeds the walker initialisation, the subset and the sampler.
+
+    Attributes
+    ----------
+    lower_, upper_, sigma_ : float
+        Posterior medians (radians).
+    lower_interval_, upper_interval_, sigma_interval_ : ndarray, shape (2,)
+        Equal-tailed 95% posterior intervals.
+    dwell_lower_, dwell_upper_ : float
+        Posterior medians of the dwell weights ``wL, wU`` (0 with ``dwell=False``).
+    dwell_lower_interval_, dwell_upper_interval_ : ndarray, shape (2,)
+        Their equal-tailed 95% intervals (``[0, 0]`` with ``dwell=False``).
+    chain_ : ndarray, shape (n_draws, k)
+        Flat posterior draws, columns ``(lower, upper, sigma, dwell_lower, dwell_upper)``
+        (``k = 5``), or the first three with ``dwell=False``.
+    log_prob_ : ndarray, shape (n_draws,)
+        Log-posterior of each draw.
+    autocorr_time_ : ndarray, shape (k,)
+        Integrated autocorrelation times in steps of the sampled ``(L, U, logit of log
+        sigma[, wL, wU])`` (see `_Unbounded`).
+    n_steps_ : int
+        Steps kept (`n_steps`, or more when the chain was extended).
+    converged_ : bool
+        ``n_steps_ >= 50 * max(autocorr_time_)``.
+    acceptance_fraction_ : float
+        Mean acceptance fraction of the walkers.
+    map_ : ndarray, shape (k,)
+        The posterior maximum ``(lower, upper, sigma[, wL, wU])`` the walkers started
+        from.
+    outlier_share_ : float
+        Fraction of the samples that the median parameters explain as outliers rather
+        than as motion: large values (> ``outlier_fraction``) mean the motion is far
+        from uniform near an endpoint and the box cuts a sparse tail.
+    sigma_at_bound_ : bool
+        The 97.5% point of ``sigma`` is within 5% of its upper bound: the data are not
+        a noisy uniform (e.g. peaked), read the endpoints with care.
+    raw_min_, raw_max_ : float
+        Minimum and maximum of the data.
+    n_samples_ : int
+        Number of samples used in the fit.
+
+    Examples
+    --------
+    >>> est = EndpointEstimator(random_state=0).fit(x)  # doctest: +SKIP
+    >>> est.lower_, est.upper_interval_                  # doctest: +SKIP
+    """
+
+    def __init__(
+        self,
+        n_walkers: int = 32,
+        n_steps: int = 1000,
+        n_burn: int = 100,
+        max_steps: int | None = None,
+        dwell: bool = False,
+        outlier_fraction: float = 1e-3,
+        prior: str = "flat",
+        prior_limits: tuple[float, float] | None = None,
+        prior_scale: float = float(np.radians(30.0)),
+        physical_bounds: tuple[float, float] | None = None,
+        sigma_bounds: tuple[float, float] = DEFAULT_SIGMA_BOUNDS,
+        max_samples: int | None = None,
+        thin: int = 1,
+        random_state=None,
+    ) -> None:
+        self.n_walkers = n_walkers
+        self.n_steps = n_steps
+        self.n_burn = n_burn
+        self.max_steps = max_steps
+        self.dwell = dwell
+        self.outlier_fraction = outlier_fraction
+        self.prior = prior
+        self.prior_limits = prior_limits
+        self.prior_scale = prior_scale
+        self.physical_bounds = physical_bounds
+        self.sigma_bounds = sigma_bounds
+        self.max_samples = max_samples
+        self.thin = thin
+        self.random_state = random_state
+
+    # ---- checks ------------------------------------------------------------------
+    def _check_params(self) -> tuple[tuple[float, float], tuple[float, float] | None]:
+        if not isinstance(self.dwell, (bool, np.bool_)):
+            raise ValueError(f"Expected dwell True or False, got {self.dwell!r}")
+        n_min = 10 if self.dwell else 6
+        if int(self.n_walkers) < n_min:
+            raise ValueError(f"Expected n_walkers >= {n_min}, got {self.n_walkers}")
+        if int(self.n_steps) < 1 or int(self.n_burn) < 0:
+            raise ValueError(
+                f"Expected n_steps >= 1 and n_burn >= 0, got {self.n_steps}, {self.n_burn}"
+            )
+        if not 0.0 <= float(self.outlier_fraction) < 1.0:
+            raise ValueError(f"Expected 0 <= outlier_fraction < 1, got {self.outlier_fraction}")
+        bounds = _FALLBACK_BOUNDS if self.physical_bounds is None else self.physical_bounds
+        bounds = (float(bounds[0]), float(bounds[1]))
+        if not bounds[0] < bounds[1]:
+            raise ValueError(f"Expected physical_bounds (A, B) with A < B, got {bounds}")
+        s0, s1 = self.sigma_bounds
+        if not 0.0 < s0 < s1:
+            raise ValueError(f"Expected sigma_bounds (s0, s1) with 0 < s0 < s1, got {(s0, s1)}")
+        if self.prior == "flat":
+            centre = None
+        elif self.prior == "clinical":
+            if self.prior_limits is None:
+                raise ValueError('prior="clinical" needs prior_limits=(lower, upper) in radians')
+            centre = (float(self.prior_limits[0]), float(self.prior_limits[1]))
+            if not float(self.prior_scale) > 0:
+                raise ValueError(f"Expected prior_scale > 0, got {self.prior_scale}")
+        else:
+            raise ValueError(f'Expected prior "flat" or "clinical", got {self.prior!r}')
+        return bounds, centre
+
+    # ---- fit -----------------------------------------------------------------------
+    def fit(self, x: np.ndarray, y=None) -> EndpointEstimator:
+        """Sample the posterior of ``(L, U, sigma)`` given the samples of one angle.
+
+        Parameters
+        ----------
+        x : array-like, shape (n,)
+            Angle samples in radians; non-finite values are dropped.
+        y : None
+            Ignored (scikit-learn convention).
+
+        Returns
+        -------
+        self
+
+        Raises
+        ------
+        ValueError
+            With fewer than 2 finite samples, or bad parameters.
+
+        Warns
+        -----
+        ConvergenceWarning
+            When ``n_steps_ < 50 * max(autocorr_time_)`` (after extending to `max_steps`).
+        """
+        bounds, centre = self._check_params()
+        x = np.asarray(x, dtype=float).reshape(-1)
+        x = x[np.isfinite(x)]
+        if x.size < 2:
+            raise ValueError(f"Expected at least 2 finite samples, got {x.size}")
+        rng = _as_rng(self.random_state)
+        if self.max_samples is not None and x.size > int(self.max_samples):
+            x = rng.choice(x, size=int(self.max_samples), replace=False)
+        x = np.sort(x)
+        self.raw_min_, self.raw_max_ = float(x[0]), float(x[-1])
+        self.n_samples_ = int(x.size)
+
+        dwell = bool(self.dwell)
+
+        def posterior(width: float) -> _LogPosterior:
+            values, counts = bin_samples(x, width)
+            return _LogPosterior(
+                values, self.outlier_fraction, bounds, self.sigma_bounds, centre,
+                self.prior_scale, dwell, counts,
+            )  # fmt: skip
+
+        # The start on bins fine for every sigma the prior allows (or a 1e-5 of the
+        # range, for huge takes), the sampling on bins fine for the sigmas near it.
+        s_min = float(self.sigma_bounds[0])
+        width0 = max(BIN_FRACTION * s_min, 1e-5 * (x[-1] - x[0]))
+        t0 = start_point(posterior(width0), x)
+        self.bin_width_ = max(BIN_FRACTION * max(float(np.exp(t0[2])), s_min), width0)
+        post = posterior(self.bin_width_)
+        self.n_bins_ = int(post.x.size)
+        nd = post.ndim
+        nw = int(self.n_walkers)
+        s0 = np.exp(t0[2])
+        # Small ball: a fraction of the posterior width of an endpoint, ~ max(s, range/n),
+        # and of a weight, ~ sqrt(w / n).
+        width = max(s0, (t0[1] - t0[0]) / x.size)
+        spread = np.r_[
+            0.1 * width, 0.1 * width, 0.02, 0.1 * np.sqrt((t0[3:] + 1.0 / x.size) / x.size)
+        ]
+
+        def ball(scale, k):
+            p = t0 + scale * rng.standard_normal((k, nd))
+            p[:, 3:] = np.abs(p[:, 3:])  # reflected at w = 0
+            return p
+
+        p0 = ball(spread, nw)
+        bad = ~np.isfinite(post(p0))
+        for _ in range(100):
+            if not bad.any():
+                break
+            p0[bad] = ball(0.1 * spread, int(bad.sum()))
+            bad = ~np.isfinite(post(p0))
+        p0[bad] = t0
+
+        import emcee
+
+        moves = [(emcee.moves.DEMove(), 0.9), (emcee.moves.StretchMove(), 0.1)]
+        target = _Unbounded(post)
+        sampler = emcee.EnsembleSampler(nw, nd, target, vectorize=True, moves=moves)
+        sampler.random_state = np.random.RandomState(int(rng.integers(2**31 - 1))).get_state()
+        state = target.from_theta(p0)
+        if int(self.n_burn) > 0:
+            state = sampler.run_mcmc(state, int(self.n_burn))
+            sampler.reset()
+        sampler.run_mcmc(state, int(self.n_steps))
+        n_max = 3 * int(self.n_steps) if self.max_steps is None else int(self.max_steps)
+        while True:  # extend a chain that is too short, up to `max_steps`
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                tau = np.asarray(sampler.get_autocorr_time(tol=0), dtype=float)
+            tmax = float(np.max(tau)) if np.all(np.isfinite(tau)) else np.inf
+            n_done = sampler.iteration
+            if n_done >= AUTOCORR_FACTOR * tmax or n_done >= n_max:
+                break
+            want = AUTOCORR_FACTOR * tmax * 1.1 if np.isfinite(tmax) else n_max
+            sampler.run_mcmc(None, int(min(n_max, max(want, n_done + 100))) - n_done)
+        self.autocorr_time_ = tau
+        self.n_steps_ = int(n_done)
+        self.converged_ = bool(n_done >= AUTOCORR_FACTOR * tmax)
+        self.acceptance_fraction_ = float(np.mean(sampler.acceptance_fraction))
+
+        thin = max(int(self.thin), 1)
+        flat_u = sampler.get_chain(flat=True, thin=thin)
+        self.log_prob_ = sampler.get_log_prob(flat=True, thin=thin) - target.log_jacobian(flat_u)
+        flat = target.to_theta(flat_u)
+        flat[:, 2] = np.exp(flat[:, 2])
+        self.chain_ = flat
+        q = np.percentile(flat, [2.5, 50.0, 97.5], axis=0)
+        self.lower_, self.upper_, self.sigma_ = (float(v) for v in q[1, :3])
+        self.lower_interval_ = q[[0, 2], 0]
+        self.upper_interval_ = q[[0, 2], 1]
+        self.sigma_interval_ = q[[0, 2], 2]
+        if dwell:
+            self.dwell_lower_, self.dwell_upper_ = float(q[1, 3]), float(q[1, 4])
+            self.dwell_lower_interval_ = q[[0, 2], 3]
+            self.dwell_upper_interval_ = q[[0, 2], 4]
+        else:
+            self.dwell_lower_ = self.dwell_upper_ = 0.0
+            self.dwell_lower_interval_ = np.zeros(2)
+            self.dwell_upper_interval_ = np.zeros(2)
+        self.map_ = np.r_[t0[0], t0[1], np.exp(t0[2]), t0[3:]]
+        eps = float(self.outlier_fraction)
+        if eps > 0:
+            lp = endpoint_log_pdf(
+                x,
+                self.lower_,
+                self.upper_,
+                self.sigma_,
+                0.0,
+                bounds,
+                self.dwell_lower_,
+                self.dwell_upper_,
+            )
+            log_out = np.log(eps) - np.log(bounds[1] - bounds[0])
+            self.outlier_share_ = float(np.mean(log_out > np.log1p(-eps) + lp))
+        else:
+            self.outlier_share_ = 0.0
+        self.sigma_at_bound_ = bool(self.sigma_interval_[1] > 0.95 * self.sigma_bounds[1])
+        if not self.converged_:
+            warnings.warn(
+                f"MCMC chain of {self.n_steps_} steps is shorter than "
+                f"{AUTOCORR_FACTOR:g} autocorrelation times (max tau = {tmax:.1f} steps); "
+                "increase n_steps",
+                ConvergenceWarning,
+                stacklevel=2,
+            )
+        return self
+
+
+# --------------------------------------------------------------------------------------
+# All the angles at once
+# --------------------------------------------------------------------------------------
