@@ -20,7 +20,17 @@ REMOVED_IN = "0.3"
 
 
 def deprecated_name(old: str, new: str) -> str:
-    """The DeprecationWarning message for a name or module that moved from `old` to `new`."""
+    """The DeprecationWarning message for a name or module that moved from `old` to `new`.
+
+    Parameters
+    ----------
+    old, new : str
+        Dotted names, e.g. ``"romkit.grasp.solver.search_swivel"``.
+
+    Returns
+    -------
+    str
+    """
     return (
         f"{old} moved to {new} (docs/architecture.md); the old name is deprecated and "
         f"will be removed in romkit {REMOVED_IN}"

@@ -64,8 +64,8 @@ class _MovedLoader:
         def __dir__() -> list[str]:
             return dir(importlib.import_module(new))
 
-        module.__getattr__ = __getattr__  # type: ignore[attr-defined]
-        module.__dir__ = __dir__  # type: ignore[method-assign]
+        setattr(module, "__getattr__", __getattr__)  # noqa: B010 (a module's PEP 562 hook)
+        setattr(module, "__dir__", __dir__)  # noqa: B010
 
 
 class _MovedFinder:

@@ -269,7 +269,20 @@ class _Unbounded:
 
 
 def start_point(post: _LogPosterior, x: np.ndarray) -> np.ndarray:
-    """Posterior maximum from the best trimmed min/max pair, as ``(L, U, log s[, w])``."""
+    """Posterior maximum from the best trimmed min/max pair, as ``(L, U, log s[, w])``.
+
+    Parameters
+    ----------
+    post : _LogPosterior
+        The posterior of the sorted samples `x`.
+    x : ndarray, shape (n,)
+        The samples, sorted.
+
+    Returns
+    -------
+    ndarray, shape (post.ndim,)
+        The starting parameters of the walkers' ball.
+    """
     n = x.size
     a, b = post.bounds
     ls0, ls1 = post.log_sigma_bounds

@@ -3,7 +3,7 @@
 `generate_take` builds a take of the CMU-like body (`romkit.synth.body`) whose
 explored arm(s) move through a known `SyntheticROM` (`romkit.synth.explore`):
 the measured angles (true posture plus noise) are set with
-`romkit.arm.take.motion_with_arm_angles` on the rest-pose rig
+`romkit.arm.write_angles.motion_with_arm_angles` on the rest-pose rig
 (`arm_rig_from_skeleton`, rest twist 0), so that
 ``arm_angles_from_motion(m, side, rig=arm_rig_from_skeleton(m.skeleton, side))``
 returns them again, up to the decimals written. The trunk sways a few degrees
