@@ -16,8 +16,8 @@ from romkit.arm.angles import ARM_DOF_NAMES
 from romkit.arm.joint_limits import JointLimits
 from romkit.errors import RomkitWarning
 from romkit.rom.limits import (
-    ConvergenceWarning,
     DEFAULT_PHYSICAL_BOUNDS,
+    ConvergenceWarning,
     EndpointEstimator,
     LearntLimits,
     endpoint_log_likelihood,
