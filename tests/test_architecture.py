@@ -43,9 +43,8 @@ MOVED_NAME_HOMES = ("romkit.grasp", "romkit.arm.take")
 MAX_LINES = 400
 #: Modules still over `MAX_LINES`, with their size when listed: this list may only
 #: shrink (a module on it may not grow). `rom.density` is one estimator class, split
-#: after issue 12's changes to its evaluation land; `grasp.primitives` is 25 over.
+#: after issue 12's changes to its evaluation land.
 OVER_LIMIT: dict[str, int] = {
-    "romkit.grasp.primitives": 425,
     "romkit.rom.density": 525,
 }
 
