@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["fold_labels", "heldout_loglik", "heldout_mask", "heldout_scores", "subsample_index"]
+__all__ = ["fold_labels", "heldout_loglik", "heldout_mask", "heldout_scores"]
 
 
 def fold_labels(n: int, cv) -> np.ndarray:
