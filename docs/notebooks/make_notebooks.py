@@ -321,7 +321,7 @@ GRASP = [
     ),
     code(
         """
-        from romkit.grasp import load_scene, scene_from_dict, solve_scene
+        from romkit.scene import load_scene, scene_from_dict, solve_scene
 
         mug = {
             "units": "m",
