@@ -22,7 +22,7 @@ import numpy as np
 
 from romkit.io import write_bvh
 from romkit.skeleton import Motion, Skeleton
-from romkit.skeleton.rotations import quat_from_euler
+from romkit.io.rotations import quat_from_euler
 
 N_FRAMES = 240
 FRAME_TIME = 1.0 / 60.0

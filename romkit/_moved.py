@@ -36,6 +36,10 @@ MOVED_MODULES: dict[str, str] = {
     "romkit.grasp.solver": "romkit.posture.swivel",
     "romkit.grasp.solver_reference": "romkit.posture.swivel_reference",
     "romkit.rom.reference": "romkit.arm.joint_limits",
+    "romkit.skeleton.kinematics": "romkit.io.kinematics",
+    "romkit.skeleton.model": "romkit.io.hierarchy",
+    "romkit.skeleton.motion": "romkit.io.motion",
+    "romkit.skeleton.rotations": "romkit.io.rotations",
 }
 
 

@@ -34,10 +34,10 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from romkit.io import read_bvh, write_bvh
+from romkit.io.hierarchy import Skeleton
+from romkit.io.kinematics import forward_kinematics
+from romkit.io.motion import Motion
 from romkit.skeleton.arms import find_arm
-from romkit.skeleton.kinematics import forward_kinematics
-from romkit.skeleton.model import Skeleton
-from romkit.skeleton.motion import Motion
 
 __all__ = ["Rerigged", "rerig", "with_rest_frame"]
 
@@ -70,7 +70,7 @@ def with_rest_frame(motion: Motion) -> Motion:
     """The take with its rest pose prepended as frame 0.
 
     Every rotation is the identity and every translated joint (position channels) at
-    its skeleton offset, so frame 0 is `romkit.skeleton.kinematics.rest_pose_positions`.
+    its skeleton offset, so frame 0 is `romkit.io.kinematics.rest_pose_positions`.
     """
     rest = _rest_frame(motion)
     return motion.replace(

@@ -23,8 +23,8 @@ PACKAGE = ROOT / "romkit"
 #: The layers, lowest first; a module may import its own layer and those before it.
 LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("base", ("romkit", "romkit._lazy", "romkit._moved", "romkit.dofs", "romkit.errors")),
-    ("skeleton", ("romkit.skeleton",)),
     ("io", ("romkit.io",)),
+    ("skeleton", ("romkit.skeleton",)),
     ("arm", ("romkit.arm",)),
     ("posture", ("romkit.posture",)),
     ("synth", ("romkit.synth", "romkit.examples")),
@@ -260,7 +260,7 @@ def test_checker_sees_every_kind_of_import():
 from __future__ import annotations
 from typing import TYPE_CHECKING
 import romkit.io.bvh
-from romkit.skeleton import motion
+from romkit.io import motion
 from . import costs
 if TYPE_CHECKING:
     from romkit.rom.model import RomModel
@@ -268,11 +268,11 @@ def f():
     from romkit.scene.model import Scene
     import numpy
 """
-    known = {"romkit.skeleton.motion", "romkit.arm.costs"}
+    known = {"romkit.io.motion", "romkit.arm.costs"}
     got = imports_of(source, "romkit.arm.x", False, known)
     assert got == {
         "romkit.io.bvh",
-        "romkit.skeleton.motion",
+        "romkit.io.motion",
         "romkit.arm.costs",
         "romkit.rom.model",
         "romkit.scene.model",
@@ -286,9 +286,9 @@ def f():
 
 def test_checker_fails_on_a_synthetic_violation_and_cycle():
     graph = {
-        "romkit.arm.costs": {"romkit.rom.model", "romkit.skeleton.motion"},
+        "romkit.arm.costs": {"romkit.rom.model", "romkit.io.motion"},
         "romkit.rom.model": {"romkit.arm.costs"},
-        "romkit.skeleton.motion": set(),
+        "romkit.io.motion": set(),
     }
     assert layer_violations(graph) == ["romkit.arm.costs (arm) imports romkit.rom.model (rom)"]
     assert find_cycles(graph) == [["romkit.arm.costs", "romkit.rom.model"]]

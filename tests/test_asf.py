@@ -12,8 +12,8 @@ import pytest
 from romkit.errors import ASFParseError, RomkitWarning
 from romkit.io import read_asf_amc, read_bvh
 from romkit.io.asf import read_asf
+from romkit.io.kinematics import forward_kinematics, standing_height
 from romkit.io.units import UNIT_SCALES
-from romkit.skeleton.kinematics import forward_kinematics, standing_height
 
 # BVH joint of CMU's 01_01.bvh -> the ASF joint (bone start) that it is.
 BVH_TO_ASF = {

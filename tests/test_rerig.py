@@ -21,10 +21,10 @@ from rerig import rerig, with_rest_frame
 
 from romkit.arm.ik import REFERENCE_AXIS, SINGULAR_AXIS, swivel_reference
 from romkit.arm.take import arm_angles_from_motion, arm_rig_from_motion
+from romkit.io.kinematics import forward_kinematics
 from romkit.io.reader import read_motion
 from romkit.posture.swivel_predict import recorded_swivel
 from romkit.skeleton.arms import find_arm
-from romkit.skeleton.kinematics import forward_kinematics
 
 #: Every take in ../shared/mocap with two arms (the edge-case clips are byte variants of
 #: ``base_20f.bvh``; ``two_roots.bvh`` has two bodies, the other fixtures no arms).

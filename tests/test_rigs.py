@@ -10,10 +10,10 @@ from conftest import SAMPLES, shared
 
 from romkit.arm.take import arm_angles_from_motion, arm_rig_from_motion
 from romkit.cli import main
+from romkit.io.kinematics import rest_pose_positions
 from romkit.io.reader import read_motion
 from romkit.posture.swivel_predict import recorded_swivel
 from romkit.skeleton.calibration import calibration_from_motion, is_bone_aligned
-from romkit.skeleton.kinematics import rest_pose_positions
 
 DEG = np.pi / 180
 CC = "iclone/001_01.bvh"

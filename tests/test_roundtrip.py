@@ -12,8 +12,8 @@ from scipy.spatial.transform import Rotation
 
 from romkit.io import read_bvh, write_bvh
 from romkit.io.bvh_write import euler_from_quat
+from romkit.io.rotations import matrix_from_quat, quat_from_euler
 from romkit.skeleton import forward_kinematics
-from romkit.skeleton.rotations import matrix_from_quat, quat_from_euler
 
 BAD = {"edgecases/short_frame_line.bvh"}
 

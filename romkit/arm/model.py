@@ -27,8 +27,8 @@ from romkit.arm.anthropometry import segment_parameters
 
 if TYPE_CHECKING:
     from romkit.arm.rig import ArmRig
-    from romkit.skeleton.model import Skeleton
-    from romkit.skeleton.motion import Motion
+    from romkit.io.hierarchy import Skeleton
+    from romkit.io.motion import Motion
 
 __all__ = [
     "ArmFK",
@@ -314,8 +314,8 @@ def arm_model_from_motion(
     # the rig and the take's trajectory: imported here, they are only needed for this
     from romkit.arm.rig import arm_rig_from_skeleton
     from romkit.arm.take import arm_trajectory_from_motion, resolve_arm_rig
-    from romkit.skeleton.kinematics import rest_pose_positions, standing_height
-    from romkit.skeleton.motion import Motion
+    from romkit.io.kinematics import rest_pose_positions, standing_height
+    from romkit.io.motion import Motion
 
     sk = motion.skeleton if isinstance(motion, Motion) else motion
     if isinstance(motion, Motion):

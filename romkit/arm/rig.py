@@ -27,9 +27,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from romkit.arm.angles import mirror_rotations, thorax_from_directions
+from romkit.io.hierarchy import Skeleton
 from romkit.skeleton.arms import ArmChain, find_arm
 from romkit.skeleton.calibration import Calibration, rest_calibration
-from romkit.skeleton.model import Skeleton
 
 __all__ = ["ArmRig", "arm_rig_from_skeleton"]
 

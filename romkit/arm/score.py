@@ -16,7 +16,7 @@ from romkit.arm.joint_limits import JointLimits, jarm_1995_limits
 from romkit.arm.model import arm_model_from_motion
 from romkit.arm.take import arm_angles_from_motion, resolve_arm_rig
 from romkit.io.atomic import atomic_write
-from romkit.skeleton.motion import Motion
+from romkit.io.motion import Motion
 
 __all__ = [
     "DEFAULT_WEIGHTS",

@@ -16,10 +16,10 @@ import numpy as np
 from romkit._lazy import lazy_exports
 from romkit.arm.angles import arm_angles_from_segment_rotations, mirror_rotations
 from romkit.arm.rig import ArmRig, arm_rig_from_skeleton
+from romkit.io.kinematics import Pose, forward_kinematics
+from romkit.io.motion import Motion
 from romkit.skeleton.arms import ArmChain, find_arm
 from romkit.skeleton.calibration import Calibration, calibration_from_motion
-from romkit.skeleton.kinematics import Pose, forward_kinematics
-from romkit.skeleton.motion import Motion
 from romkit.skeleton.rigfile import RigMapping, load_rig
 
 __all__ = [

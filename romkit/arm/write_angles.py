@@ -8,9 +8,9 @@ from scipy.spatial.transform import Rotation
 from romkit.arm.angles import segment_rotations_from_arm_angles
 from romkit.arm.rig import ArmRig, arm_rig_from_skeleton
 from romkit.arm.take import resolve_arm_rig
-from romkit.skeleton.kinematics import forward_kinematics
-from romkit.skeleton.motion import Motion
-from romkit.skeleton.rotations import matrix_from_quat
+from romkit.io.kinematics import forward_kinematics
+from romkit.io.motion import Motion
+from romkit.io.rotations import matrix_from_quat
 
 __all__ = ["local_rotations_from_arm_angles", "motion_with_arm_angles"]
 

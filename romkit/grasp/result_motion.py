@@ -10,10 +10,10 @@ from romkit.arm.model import ArmModel
 from romkit.arm.rig import arm_rig_from_skeleton
 from romkit.arm.take import arm_angles_from_motion, resolve_arm_rig
 from romkit.arm.write_angles import motion_with_arm_angles
+from romkit.io.hierarchy import Skeleton
+from romkit.io.kinematics import forward_kinematics
+from romkit.io.motion import Motion
 from romkit.skeleton.hands import find_fingers
-from romkit.skeleton.kinematics import forward_kinematics
-from romkit.skeleton.model import Skeleton
-from romkit.skeleton.motion import Motion
 
 __all__ = ["REACH_FRAMES", "RESULT_FPS", "body_skeleton", "grasp_motion", "pose_fingers"]
 

@@ -1,4 +1,8 @@
-"""Reading and writing motion-capture files."""
+"""Motion-capture takes: the files (BVH, ASF/AMC) and the data model they decode to.
+
+`Skeleton` (the joint hierarchy), `Motion` (its channels over frames), rotations and
+`forward_kinematics` live here, the lowest layer; `romkit.skeleton` builds on them.
+"""
 
 from __future__ import annotations
 
@@ -11,18 +15,27 @@ if TYPE_CHECKING:
     from romkit.io.asf import read_asf_amc
     from romkit.io.bvh import motion_from_channels, read_bvh
     from romkit.io.bvh_write import write_bvh
+    from romkit.io.hierarchy import CHANNEL_NAMES, Skeleton
+    from romkit.io.kinematics import Pose, forward_kinematics, rest_pose_positions
+    from romkit.io.motion import Motion
     from romkit.io.units import UNIT_SCALES, detect_unit
 
 __all__ = [
+    "CHANNEL_NAMES",
     "UNIT_SCALES",
     "ASFParseError",
     "BVHParseError",
     "FrameCountWarning",
     "MocapParseError",
+    "Motion",
+    "Pose",
+    "Skeleton",
     "detect_unit",
+    "forward_kinematics",
     "motion_from_channels",
     "read_asf_amc",
     "read_bvh",
+    "rest_pose_positions",
     "write_bvh",
 ]
 
@@ -33,6 +46,9 @@ _WHERE = {
         "read_bvh",
     ),
     "bvh_write": ("write_bvh",),
+    "hierarchy": ("CHANNEL_NAMES", "Skeleton"),
+    "kinematics": ("Pose", "forward_kinematics", "rest_pose_positions"),
+    "motion": ("Motion",),
     "units": (
         "UNIT_SCALES",
         "detect_unit",

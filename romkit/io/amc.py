@@ -15,7 +15,7 @@ from romkit.errors import ASFParseError
 from romkit.io.asf_lines import read_lines, strip_comment
 from romkit.io.asf_skeleton import ROT_DOFS, TRANS_DOFS, ASFSkeleton, fixed_axis_quat
 from romkit.io.bounds import MAX_ANGLE_DEG, MAX_MAGNITUDE, check_magnitudes
-from romkit.skeleton.rotations import quat_multiply
+from romkit.io.rotations import quat_multiply
 
 __all__ = ["local_quaternions", "parse_amc", "root_translations"]
 

@@ -91,8 +91,8 @@ from romkit.errors import RomkitWarning
 from romkit.io.amc import local_quaternions, parse_amc, root_translations
 from romkit.io.asf_parse import read_asf
 from romkit.io.asf_skeleton import ASFBone, ASFSkeleton, build_skeleton, rest_extent
+from romkit.io.motion import Motion
 from romkit.io.units import unit_and_scale
-from romkit.skeleton.motion import Motion
 
 __all__ = [
     "ASFBone",

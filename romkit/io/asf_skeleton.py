@@ -10,9 +10,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from romkit.skeleton.kinematics import rest_pose_positions
-from romkit.skeleton.model import Skeleton
-from romkit.skeleton.rotations import quat_from_euler, quat_multiply
+from romkit.io.hierarchy import Skeleton
+from romkit.io.kinematics import rest_pose_positions
+from romkit.io.rotations import quat_from_euler, quat_multiply
 
 __all__ = ["ASFBone", "ASFSkeleton"]
 

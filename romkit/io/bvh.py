@@ -17,10 +17,10 @@ import numpy as np
 from romkit.errors import BVHParseError, FrameCountWarning
 from romkit.io.bounds import MAX_ANGLE_DEG, MAX_MAGNITUDE, check_magnitudes, frame_time_problem
 from romkit.io.bvh_hierarchy import _parse_hierarchy, _skeleton_from_nodes
+from romkit.io.hierarchy import Skeleton
+from romkit.io.kinematics import rest_pose_positions
+from romkit.io.motion import EulerChannels, Motion
 from romkit.io.units import unit_and_scale
-from romkit.skeleton.kinematics import rest_pose_positions
-from romkit.skeleton.model import Skeleton
-from romkit.skeleton.motion import EulerChannels, Motion
 
 __all__ = ["motion_from_channels", "read_bvh"]
 
@@ -239,7 +239,7 @@ def _body_extent(skeleton: Skeleton, values: np.ndarray) -> float:
     extent = float(np.ptp(pts, axis=0).max()) if len(pts) > 1 else 0.0
     if extent > 0 or values.shape[0] == 0:
         return extent
-    from romkit.skeleton.kinematics import forward_kinematics
+    from romkit.io.kinematics import forward_kinematics
 
     p = forward_kinematics(motion_from_channels(skeleton, values[:1], 1.0)).positions[0]
     return float(np.ptp(p, axis=0).max()) if len(p) > 1 else 0.0

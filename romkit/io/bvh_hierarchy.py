@@ -11,7 +11,7 @@ import numpy as np
 
 from romkit.errors import BVHParseError
 from romkit.io.bounds import MAX_MAGNITUDE
-from romkit.skeleton.model import CHANNEL_NAMES, Skeleton
+from romkit.io.hierarchy import CHANNEL_NAMES, Skeleton
 
 __all__: list[str] = []  # used by romkit.io.bvh
 

@@ -8,8 +8,8 @@ import os
 import numpy as np
 
 from romkit.io.atomic import atomic_write
+from romkit.io.motion import Motion
 from romkit.io.units import scale_from_unit
-from romkit.skeleton.motion import Motion
 
 __all__ = ["euler_from_quat", "write_bvh"]
 

@@ -13,8 +13,8 @@ from typing import Any
 
 import numpy as np
 
-from romkit.skeleton.model import Skeleton
-from romkit.skeleton.motion import EulerChannels, Motion
+from romkit.io.hierarchy import Skeleton
+from romkit.io.motion import EulerChannels, Motion
 
 __all__ = ["Pose", "forward_kinematics", "rest_pose_positions", "standing_height", "up_axis"]
 

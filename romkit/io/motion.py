@@ -6,8 +6,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from romkit.skeleton.model import Skeleton
-from romkit.skeleton.rotations import quat_from_euler
+from romkit.io.hierarchy import Skeleton
+from romkit.io.rotations import quat_from_euler
 
 if TYPE_CHECKING:
     from scipy.spatial.transform import Rotation

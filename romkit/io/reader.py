@@ -6,7 +6,7 @@ import logging
 import os
 from pathlib import Path
 
-from romkit.skeleton.motion import Motion
+from romkit.io.motion import Motion
 
 __all__ = ["read_motion"]
 

@@ -31,8 +31,8 @@ from romkit.arm.ik import WristPose, solve_ik, swivel_angle_from_positions
 from romkit.arm.joint_limits import DEFAULT_PHYSICAL_BOUNDS, JointLimits
 from romkit.arm.model import ArmModel, arm_model_from_motion
 from romkit.arm.take import arm_trajectory_from_motion, resolve_arm_rig
+from romkit.io.motion import Motion
 from romkit.posture.swivel import search_swivel
-from romkit.skeleton.motion import Motion
 
 __all__ = [
     "GRAVITY_MODES",

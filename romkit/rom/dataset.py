@@ -15,11 +15,11 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from romkit.arm.take import arm_angles_from_motion, arm_chains_from_motion, arm_rig_from_motion
+from romkit.io.kinematics import Pose, forward_kinematics
+from romkit.io.motion import Motion
 from romkit.rom.features import ARM_JOINTS, arm_joint_quaternions, bone_axis
 from romkit.rom.takes import inserted_tpose_frames
 from romkit.skeleton.calibration import calibration_from_motion
-from romkit.skeleton.kinematics import Pose, forward_kinematics
-from romkit.skeleton.motion import Motion
 from romkit.skeleton.rigfile import load_rig
 
 __all__ = ["TakeSamples", "merge_samples", "samples_from_file", "samples_from_motion"]

@@ -22,9 +22,9 @@ from scipy.spatial.transform import Rotation
 from romkit.arm.angles import mirror_rotations, segment_rotations_from_arm_angles
 from romkit.arm.rig import ArmRig
 from romkit.arm.take import arm_trajectory_from_motion, resolve_arm_rig
-from romkit.skeleton.kinematics import Pose
-from romkit.skeleton.model import Skeleton
-from romkit.skeleton.motion import Motion
+from romkit.io.hierarchy import Skeleton
+from romkit.io.kinematics import Pose
+from romkit.io.motion import Motion
 
 __all__ = [
     "ARM_JOINTS",

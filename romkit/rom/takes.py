@@ -6,8 +6,8 @@ import numpy as np
 
 from romkit.arm.rig import arm_rig_from_skeleton
 from romkit.arm.take import arm_angles_from_motion
+from romkit.io.motion import Motion
 from romkit.skeleton.arms import find_arm
-from romkit.skeleton.motion import Motion
 
 __all__ = ["inserted_tpose_frames"]
 

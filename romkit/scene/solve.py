@@ -22,9 +22,9 @@ from romkit.grasp.result_motion import REACH_FRAMES, RESULT_FPS, grasp_motion
 from romkit.io.atomic import FileSet, write_text
 from romkit.io.bvh_write import write_bvh
 from romkit.io.jsontext import json_text
+from romkit.io.kinematics import standing_height
+from romkit.io.motion import Motion
 from romkit.scene.model import Scene
-from romkit.skeleton.kinematics import standing_height
-from romkit.skeleton.motion import Motion
 
 _log = logging.getLogger(__name__)
 

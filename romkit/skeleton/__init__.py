@@ -1,4 +1,8 @@
-"""Skeletons, motions and forward kinematics."""
+"""The skeleton's anatomy: its arm chains, hands, calibration pose, rig files, take summaries.
+
+`Skeleton`, `Motion` and `forward_kinematics` (the data model the readers produce) live in
+`romkit.io` and are re-exported here.
+"""
 
 from __future__ import annotations
 
@@ -7,16 +11,16 @@ from typing import TYPE_CHECKING
 from romkit._lazy import lazy_exports
 
 if TYPE_CHECKING:
-    from romkit.skeleton.arms import ArmChain, find_arm, find_arms
-    from romkit.skeleton.kinematics import (
+    from romkit.io.hierarchy import CHANNEL_NAMES, Skeleton
+    from romkit.io.kinematics import (
         Pose,
         forward_kinematics,
         rest_pose_positions,
         standing_height,
         up_axis,
     )
-    from romkit.skeleton.model import CHANNEL_NAMES, Skeleton
-    from romkit.skeleton.motion import Motion
+    from romkit.io.motion import Motion
+    from romkit.skeleton.arms import ArmChain, find_arm, find_arms
     from romkit.skeleton.summary import TakeSummary, format_summary, summarize_motion
 
 __all__ = [
@@ -42,18 +46,18 @@ _WHERE = {
         "find_arm",
         "find_arms",
     ),
-    "kinematics": (
+    "romkit.io.kinematics": (
         "Pose",
         "forward_kinematics",
         "rest_pose_positions",
         "standing_height",
         "up_axis",
     ),
-    "model": (
+    "romkit.io.hierarchy": (
         "CHANNEL_NAMES",
         "Skeleton",
     ),
-    "motion": ("Motion",),
+    "romkit.io.motion": ("Motion",),
     "summary": (
         "TakeSummary",
         "format_summary",

@@ -37,10 +37,10 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from romkit.skeleton.kinematics import rest_pose_positions, up_axis
-from romkit.skeleton.model import Skeleton
-from romkit.skeleton.motion import Motion
-from romkit.skeleton.rotations import matrix_from_quat
+from romkit.io.hierarchy import Skeleton
+from romkit.io.kinematics import rest_pose_positions, up_axis
+from romkit.io.motion import Motion
+from romkit.io.rotations import matrix_from_quat
 
 __all__ = ["ArmChain"]
 

@@ -9,9 +9,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from romkit.io.hierarchy import Skeleton
+from romkit.io.motion import Motion
 from romkit.skeleton.arm_detect import ArmChain, _candidates, _points, _side_of
-from romkit.skeleton.model import Skeleton
-from romkit.skeleton.motion import Motion
 
 __all__ = ["ArmChain", "find_arm", "find_arms"]
 

@@ -27,9 +27,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from romkit.skeleton.kinematics import Pose, forward_kinematics, rest_pose_positions, up_axis
-from romkit.skeleton.model import Skeleton
-from romkit.skeleton.motion import Motion
+from romkit.io.hierarchy import Skeleton
+from romkit.io.kinematics import Pose, forward_kinematics, rest_pose_positions, up_axis
+from romkit.io.motion import Motion
 
 __all__ = [
     "MAX_ELBOW_FLEXION",

@@ -15,8 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from romkit.skeleton.kinematics import rest_pose_positions
-from romkit.skeleton.model import Skeleton
+from romkit.io.hierarchy import Skeleton
+from romkit.io.kinematics import rest_pose_positions
 
 __all__ = ["FingerChain", "find_fingers"]
 

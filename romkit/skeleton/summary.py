@@ -4,9 +4,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from romkit.io.motion import Motion
 from romkit.skeleton.arms import ArmChain, find_arm
 from romkit.skeleton.calibration import calibration_from_motion
-from romkit.skeleton.motion import Motion
 from romkit.skeleton.rigfile import load_rig
 
 __all__ = ["TakeSummary", "format_summary", "summarize_motion", "summary_dict"]

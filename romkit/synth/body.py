@@ -15,8 +15,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from romkit.skeleton.model import Skeleton
-from romkit.skeleton.motion import Motion
+from romkit.io.hierarchy import Skeleton
+from romkit.io.motion import Motion
 
 __all__ = ["HIPS_HEIGHT", "rest_motion", "synthetic_skeleton"]
 

@@ -30,8 +30,8 @@ from romkit.arm.write_angles import motion_with_arm_angles
 from romkit.io.atomic import FileSet, write_text
 from romkit.io.bvh_write import write_bvh
 from romkit.io.jsontext import json_text
-from romkit.skeleton.motion import Motion
-from romkit.skeleton.rotations import quat_from_euler
+from romkit.io.motion import Motion
+from romkit.io.rotations import quat_from_euler
 from romkit.synth.body import rest_motion, synthetic_skeleton
 from romkit.synth.explore import Exploration, explore_arm, latent_signals
 from romkit.synth.rom import SyntheticROM
