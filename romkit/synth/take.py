@@ -3,7 +3,7 @@
 `generate_take` builds a take of the CMU-like body (`romkit.synth.body`) whose
 explored arm(s) move through a known `SyntheticROM` (`romkit.synth.explore`):
 the measured angles (true posture plus noise) are set with
-`romkit.arm.take.motion_with_arm_angles` on the rest-pose rig
+`romkit.arm.write_angles.motion_with_arm_angles` on the rest-pose rig
 (`arm_rig_from_skeleton`, rest twist 0), so that
 ``arm_angles_from_motion(m, side, rig=arm_rig_from_skeleton(m.skeleton, side))``
 returns them again, up to the decimals written. The trunk sways a few degrees
@@ -25,12 +25,13 @@ from pathlib import Path
 import numpy as np
 
 from romkit.arm.angles import ARM_DOF_NAMES
-from romkit.arm.take import arm_rig_from_skeleton, motion_with_arm_angles
+from romkit.arm.rig import arm_rig_from_skeleton
+from romkit.arm.write_angles import motion_with_arm_angles
 from romkit.io.atomic import FileSet, write_text
 from romkit.io.bvh_write import write_bvh
 from romkit.io.jsontext import json_text
-from romkit.skeleton.motion import Motion
-from romkit.skeleton.rotations import quat_from_euler
+from romkit.io.motion import Motion
+from romkit.io.rotations import quat_from_euler
 from romkit.synth.body import rest_motion, synthetic_skeleton
 from romkit.synth.explore import Exploration, explore_arm, latent_signals
 from romkit.synth.rom import SyntheticROM
