@@ -3,7 +3,7 @@
 The take's calibration pose (`romkit.skeleton.calibration`: its rest pose, a T/A-pose
 frame found in it, or the frame given with ``rest_frame`` / a rig file) is held by the
 whole body as frame 0 of the new take; from frame 1 on, the arms take the synthetic
-angles, set with `romkit.arm.take.motion_with_arm_angles` on the take's arm rig (its
+angles, set with `romkit.arm.write_angles.motion_with_arm_angles` on the take's arm rig (its
 chains detected or given by the rig mapping, rest twist 0). Reading the new take with
 the same rig mapping and ``rest_frame=0`` gives the angles back:
 ``arm_angles_from_motion(m, side, rig=arm_rig_from_motion(m, side, rig=RIG,
@@ -17,9 +17,10 @@ import os
 
 import numpy as np
 
-from romkit.arm.take import arm_angles_from_motion, arm_rig_from_motion, motion_with_arm_angles
+from romkit.arm.take import arm_angles_from_motion, arm_rig_from_motion
+from romkit.arm.write_angles import motion_with_arm_angles
+from romkit.io.motion import Motion
 from romkit.skeleton.calibration import calibration_from_motion
-from romkit.skeleton.motion import Motion
 from romkit.skeleton.rigfile import RigMapping, load_rig
 
 __all__ = ["motion_on_skeleton"]
