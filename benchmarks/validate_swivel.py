@@ -887,7 +887,16 @@ def main(argv: list[str] | None = None) -> int:
         metavar="IN",
         help="re-print (and re-write --markdown) from a previous --json output, no run",
     )
+    ap.add_argument(
+        "--by-subject",
+        action="store_true",
+        help="validation by subject (leave one subject out; same subject, other takes)",
+    )
     args = ap.parse_args(argv)
+    if args.by_subject:
+        import swivel_subjects  # beside this script
+
+        return swivel_subjects.main(args)
     if args.max_frames is None:
         args.max_frames = 150 if args.quick else MAX_FRAMES
     if args.from_json:
