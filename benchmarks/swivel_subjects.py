@@ -70,6 +70,7 @@ METHODS = (
     ("joint-jarm", "default terms + pose-conditioned density, JARM box"),
     ("joint-learnt", "default terms + pose-conditioned density, learnt box"),
     ("joint-physical", "default terms + pose-conditioned density, physical box"),
+    ("hand-axis", "leak check: elbow on the hand's long axis (no training)"),
 )
 
 
@@ -210,6 +211,7 @@ def evaluate_fold(train: list[Arm], test: list[Arm], inner_groups: list[str], la
             "joint-learnt": _argmin_phi(a.base + ws["learnt"] * nll, learnt_mask(box, a)),
             "joint-physical": _argmin_phi(a.base + ws["physical"] * nll, a.physical),
         }
+        pred["hand-axis"] = hand_axis_phi(a.rec)
         out[a.key] = {k: vs.swivel_error_degrees(p, a.rec.phi) for k, p in pred.items()}
         out[a.key]["_inside_jarm"] = vs_inside(a, jarm_1995_limits())
         out[a.key]["_inside_learnt"] = vs_inside(a, box)
@@ -228,6 +230,12 @@ def vs_inside(a: Arm, limits) -> np.ndarray:
     return limits.contains(a.rec.angles)
 
 
+def hand_axis_phi(rec: RecordedSwivel) -> np.ndarray:
+    """Swivel angle of the elbow ``wrist + L2 * y_hand`` (the forearm along the hand)."""
+    elbow = rec.pose.position + rec.arm.lengths[1] * rec.pose.rotation[:, :, 1]
+    return swivel_angle_from_positions(rec.arm, elbow, rec.pose.position)
+
+
 def leak_check(arms: list[Arm]) -> dict:
     """Does the recorded wrist pose alone give the recorded swivel angle away?
 
@@ -238,10 +246,8 @@ def leak_check(arms: list[Arm]) -> dict:
     """
     out = {}
     for a in arms:
-        arm, rec = a.rec.arm, a.rec
-        elbow = rec.pose.position + arm.lengths[1] * rec.pose.rotation[:, :, 1]
-        phi = swivel_angle_from_positions(arm, elbow, rec.pose.position)
-        e = vs.swivel_error_degrees(phi, rec.phi)
+        rec = a.rec
+        e = vs.swivel_error_degrees(hand_axis_phi(rec), rec.phi)
         v5, v6 = np.degrees(rec.angles[:, 5]), np.degrees(rec.angles[:, 6])
         out[a.key] = {
             "hand_axis_median_deg": float(np.median(e)),
@@ -422,7 +428,8 @@ def report(res: dict, md: bool = True) -> str:
     lines += ["### Leak check", ""]
     lc = res["leak_check"]
     med = np.median([r["hand_axis_median_deg"] for r in lc.values()])
-    lo = min(r["hand_axis_median_deg"] for r in lc.values())
+    lo_arm = min(lc, key=lambda k: lc[k]["hand_axis_median_deg"])
+    lo = lc[lo_arm]["hand_axis_median_deg"]
     dev = np.median([r["wrist_deviation_p5_p95"][1] - r["wrist_deviation_p5_p95"][0] for r in lc.values()])
     fl = np.median([r["wrist_flexion_p5_p95"][1] - r["wrist_flexion_p5_p95"][0] for r in lc.values()])
     lines += [
@@ -430,7 +437,9 @@ def report(res: dict, md: bool = True) -> str:
         "If the rig built the hand's frame from the forearm (a wrist that never bends), the "
         "hand's long axis put at the wrist would give the recorded elbow back. It does not: "
         f"the elbow `wrist + L2 * y_hand` has a median swivel error of {med:.1f} deg over "
-        f"the arms (lowest arm {lo:.1f} deg), and the recorded wrist angles move (median "
+        f"the arms (lowest: {lo_arm.replace('|', ' ')}, {lo:.1f} deg: where the wrist "
+        "barely bends, as in walking, the hand's axis does carry the forearm's direction, "
+        "which is why `hand-axis` is in the tables), and the recorded wrist angles move (median "
         f"p5-p95 span over the arms: flexion {fl:.0f} deg, deviation {dev:.0f} deg). The "
         "training frames never include the held-out take (b) or subject (a); the same motion "
         "in another format or rig (`cmu/01_01.amc`, `iclone/001_01.bvh`) is not used.",

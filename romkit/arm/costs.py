@@ -13,6 +13,7 @@ from typing import Protocol
 import numpy as np
 
 from romkit.arm.model import ArmModel, segment_directions_from_arm_angles
+from romkit.arm.swivel_cost import DENSITY_KINDS, swivel_density_cost, swivel_of
 from romkit.rom.reference import JointLimits
 
 __all__ = [
@@ -259,6 +260,10 @@ class NaturalnessCost:
         ``s`` and ``c`` of eq. 5.
     density_form : {"capped", "printed"}
         Eq. 5's form (see `density_cost`).
+    density_kind : {"factorised", "joint"}
+        ``"factorised"``: eq. 5 on the per-joint densities; ``"joint"``:
+        ``-log p(phi | wrist pose)`` of the model's swivel density
+        (`romkit.arm.swivel_cost`).
     """
 
     arm: ArmModel
@@ -272,8 +277,15 @@ class NaturalnessCost:
     density_scale: float = 100.0
     density_floor: float = 100.0
     density_form: str = "capped"
+    density_kind: str = "factorised"
 
     def __post_init__(self) -> None:
+        if self.density_kind not in DENSITY_KINDS:
+            raise ValueError(
+                f"Expected `density_kind` in {DENSITY_KINDS}, got {self.density_kind!r}"
+            )
+        if self.density_kind == "joint" and self.density is not None:
+            swivel_of(self.density)  # a clear error now rather than at the first call
         if self.preset not in DISCOMFORT_PRESETS:
             raise ValueError(f"Expected `preset` in {DISCOMFORT_PRESETS}, got {self.preset!r}")
         names = set(self.term_names)
@@ -304,7 +316,9 @@ class NaturalnessCost:
             "potential": potential_energy_cost(v, self.arm),
             "discomfort": discomfort_cost(v, self.limits, self.neutral, self.gamma, self.preset),
         }
-        if self.density is not None:
+        if self.density is not None and self.density_kind == "joint":
+            out["density"] = swivel_density_cost(v, self.arm, self.density)
+        elif self.density is not None:
             out["density"] = density_cost(
                 v, self.density, self.density_scale, self.density_floor, self.density_form
             )

@@ -42,6 +42,8 @@ class TakeSamples:
         Things worth telling the user (dropped frames, missing arms).
     axes : dict of str to ndarray, shape (3,)
         Bone axes of joints other than `ARM_JOINTS` (whose axis is the distal axis).
+    swivel : tuple of ndarray, optional
+        ``(X (m, 12), phi (m,))`` of `romkit.rom.swivel_data` when asked for.
     """
 
     sources: list[dict] = field(default_factory=list)
@@ -51,6 +53,7 @@ class TakeSamples:
     )
     notes: list[str] = field(default_factory=list)
     axes: dict[str, np.ndarray] = field(default_factory=dict)
+    swivel: tuple[np.ndarray, np.ndarray] | None = None
 
     @property
     def n_samples(self) -> int:
@@ -153,8 +156,13 @@ def samples_from_file(
     drop_tpose: bool = True,
     extra_joints: tuple[str, ...] = (),
     rig=None,
+    swivel: bool = False,
 ) -> TakeSamples:
-    """Read a take (BVH or AMC) and gather its samples; runs in a worker process."""
+    """Read a take (BVH or AMC) and gather its samples; runs in a worker process.
+
+    With `swivel`, also the swivel density's training data of the arms used
+    (`romkit.rom.swivel_data.swivel_samples_from_motion`).
+    """
     from romkit.io.reader import read_motion
 
     with warnings.catch_warnings(record=True) as caught:
@@ -164,6 +172,11 @@ def samples_from_file(
         motion, sides, drop_tpose=drop_tpose, extra_joints=extra_joints, rig=rig
     )
     samples.notes[:0] = [f"{path}: {w.message}" for w in caught]
+    if swivel:
+        from romkit.rom.swivel_data import swivel_samples_from_motion
+
+        used = tuple(samples.sources[0]["sides"]) if samples.sources else ()
+        samples.swivel = swivel_samples_from_motion(motion, used, rig=rig)
     return samples
 
 

@@ -53,6 +53,7 @@ class TakeStats:
     angles: np.ndarray
     source: dict
     notes: list[str] = field(default_factory=list)
+    swivel: tuple[np.ndarray, np.ndarray] | None = None
 
 
 def take_stats(
@@ -70,7 +71,10 @@ def take_stats(
     mapping (file) for every take (docs/rigs.md).
     """
     extra = tuple(j for j in joints if j not in ARM_JOINTS)
-    s = samples_from_file(path, sides, strict=strict, extra_joints=extra, rig=rig)
+    want_swivel = all(j in joints for j in ARM_JOINTS)
+    s = samples_from_file(
+        path, sides, strict=strict, extra_joints=extra, rig=rig, swivel=want_swivel
+    )
     stats = {}
     for j in joints:
         q = s.joints.get(j)
@@ -79,7 +83,7 @@ def take_stats(
         axis = s.axes.get(j, DISTAL_AXIS)
         est = SwingTwistDensity(axis=axis, grid=grid, keep_samples=False)
         stats[j] = est.accumulate(q)
-    return TakeStats(os.fspath(path), stats, s.angles, s.sources[0], s.notes)
+    return TakeStats(os.fspath(path), stats, s.angles, s.sources[0], s.notes, s.swivel)
 
 
 @dataclass
@@ -223,6 +227,19 @@ def dask_executor(address: str):
     return client, client.get_executor()
 
 
+def fit_swivel_density(takes: list[TakeStats], random_state: int | None = 0):
+    """The takes' pose-conditioned swivel density, or None with too few frames."""
+    from romkit.rom.conditional import SwivelDensity
+
+    parts = [(i, t.swivel) for i, t in enumerate(takes) if t.swivel is not None]
+    if not parts or sum(p[1][1].size for p in parts) < MIN_FIT_SAMPLES:
+        return None
+    X = np.concatenate([p[1][0] for p in parts])
+    y = np.concatenate([p[1][1] for p in parts])
+    groups = np.concatenate([np.full(p[1][1].size, p[0]) for p in parts])
+    return SwivelDensity(random_state=random_state).fit(X, y, groups=groups)
+
+
 def fit_takes(
     paths: Sequence[str | os.PathLike],
     *,
@@ -241,6 +258,7 @@ def fit_takes(
     stage_progress: Callable[[str, int, int], None] | None = None,
     random_state: int | None = 0,
     rig=None,
+    swivel: bool = True,
 ) -> FitResult:
     """Fit a ROM model on takes (BVH, or AMC beside its ASF).
 
@@ -283,6 +301,9 @@ def fit_takes(
         after each joint, ``"limits"`` after each angle.
     rig : RigMapping or path, optional
         A rig mapping file for every take (docs/rigs.md); arms detected by default.
+    swivel : bool
+        Also fit the pose-conditioned swivel density (`romkit.rom.conditional`) when the
+        arm joints are fitted, the takes being its held-out folds.
 
     Raises
     ------
@@ -302,6 +323,7 @@ def fit_takes(
                 executor=pool, limits=limits, limit_samples=limit_samples,
                 limit_params=limit_params, grid=grid, joints=joints, progress=progress,
                 stage_progress=stage_progress, random_state=random_state, rig=rig,
+                swivel=swivel,
             )  # fmt: skip
     takes, skipped = _map(
         spaths, per_take, strict, grid, executor, progress, skip_bad, tuple(joints), rig
@@ -333,4 +355,6 @@ def fit_takes(
         progress=stage_progress,
         grid=grid,
     )
+    if swivel:
+        model.swivel = fit_swivel_density(takes, random_state)
     return FitResult(model, takes, skipped, notes)

@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from romkit import __version__
+from romkit.rom.conditional import SwivelDensity
 from romkit.rom.density import SwingTwistDensity
 from romkit.rom.features import ARM_JOINTS, arm_joint_quaternions_from_angles
 from romkit.rom.grid import SwingTwistStats
@@ -91,6 +92,9 @@ class RomModel:
         Learnt limits of the 7 arm angles.
     provenance : dict, optional
         JSON-able facts: takes, frames, skeleton joints per take, notes.
+    swivel : SwivelDensity, optional
+        The pose-conditioned density of the swivel angle (`romkit.rom.conditional`),
+        the ``density: joint`` term of the naturalness cost; files of version 1 have none.
     """
 
     def __init__(
@@ -98,10 +102,12 @@ class RomModel:
         densities: dict[str, SwingTwistDensity],
         limits: LearntLimits | None = None,
         provenance: dict[str, Any] | None = None,
+        swivel: SwivelDensity | None = None,
     ) -> None:
         self.densities_ = dict(densities)
         self.limits = limits
         self.provenance = dict(provenance or {})
+        self.swivel = swivel
         self.header_: dict[str, Any] = {}  # the file's header, set by `load`
 
     # ------------------------------------------------------------------ fitting
@@ -234,6 +240,9 @@ class RomModel:
             la, meta = self.limits.to_state()
             header["limits"] = meta
             arrays.update({f"limits/{k}": np.asarray(a) for k, a in la.items()})
+        if self.swivel is not None:
+            header["swivel"], sa = self.swivel.to_arrays()
+            arrays.update({f"swivel/{k}": np.asarray(a) for k, a in sa.items()})
         write_model_file(path, header, arrays)
 
     @classmethod
@@ -260,7 +269,11 @@ class RomModel:
             if "limits" in header:
                 la = {k[len("limits/") :]: a for k, a in arrays.items() if k.startswith("limits/")}
                 limits = LearntLimits.from_state(la, header["limits"])
-            model = cls(densities, limits, header.get("provenance"))
+            swivel = None
+            if "swivel" in header:
+                sa = {k[len("swivel/") :]: a for k, a in arrays.items() if k.startswith("swivel/")}
+                swivel = SwivelDensity.from_arrays(header["swivel"], sa)
+            model = cls(densities, limits, header.get("provenance"), swivel)
         except (KeyError, TypeError, ValueError, IndexError, ArithmeticError) as exc:
             # read_model_file checked the header and arrays; this is a safety net
             raise RomModelFileError(f"{os.fspath(path)}: corrupted ROM model ({exc})") from None
@@ -277,4 +290,5 @@ class RomModel:
     def __repr__(self) -> str:
         n = self.provenance.get("n_samples")
         lim = "with" if self.limits is not None else "without"
-        return f"RomModel(joints={list(self.joints)}, samples={n}, {lim} learnt limits)"
+        sw = "" if self.swivel is None else ", with a swivel density"
+        return f"RomModel(joints={list(self.joints)}, samples={n}, {lim} learnt limits{sw})"

@@ -192,6 +192,26 @@ def _joint(name: object, p: object) -> dict[str, ArraySpec]:
     return specs
 
 
+#: Most training frames a swivel density may store.
+MAX_SWIVEL_SAMPLES = 200_000
+
+
+def _swivel(p: object) -> dict[str, ArraySpec]:
+    """Specs of the swivel density's arrays (`romkit.rom.conditional.SwivelDensity`)."""
+    if not isinstance(p, dict):
+        _fail("swivel", "a mapping of swivel density parameters", p)
+    for k in ("bandwidth", "rotation_concentration", "kappa"):
+        if not (_is_number(p.get(k)) and p[k] > 0):
+            _fail(f"swivel.{k}", "a positive finite number", p.get(k))
+    n = p.get("n_samples")
+    if not (_is_int(n) and 1 <= n <= MAX_SWIVEL_SAMPLES):
+        _fail("swivel.n_samples", f"an integer from 1 to {MAX_SWIVEL_SAMPLES}", n)
+    return {
+        "swivel/features": ArraySpec("f", (n, 12), "finite"),
+        "swivel/phi": ArraySpec("f", (n,), "finite"),
+    }
+
+
 def array_specs(header: dict[str, Any]) -> dict[str, ArraySpec]:
     """Check a model header's joints and limits; the arrays it implies.
 
@@ -221,6 +241,8 @@ def array_specs(header: dict[str, Any]) -> dict[str, ArraySpec]:
     for k in ("provenance", "conventions"):
         if k in header and not isinstance(header[k], dict):
             _fail(k, "a mapping", header[k])
+    if "swivel" in header:
+        specs.update(_swivel(header["swivel"]))
     if "limits" not in header:
         return specs
     meta = header["limits"]

@@ -28,7 +28,9 @@ from romkit.rom.modelcheck import ArraySpec, ModelHeaderError, array_specs, chec
 __all__ = ["FORMAT", "VERSION", "RomModelFileError", "read_model_file", "write_model_file"]
 
 FORMAT = "romkit-rom-model"
-VERSION = 1
+VERSION = 2
+#: Versions this romkit reads: 1 (no swivel density), 2 (optional ``swivel``).
+READ_VERSIONS = (1, 2)
 #: Size limits of a model file (docs/rom.md): the file, its zip members, the JSON
 #: header, one array and all arrays (bytes, uncompressed as declared).
 MAX_FILE_BYTES = 256 * 2**20
@@ -242,9 +244,11 @@ def _parse_header(raw: bytes) -> dict[str, Any]:
         got = header.get("format") if isinstance(header, dict) else header
         raise _Bad(f"not a romkit ROM model (format {got!r:.60})")
     version = header.get("version")
-    if type(version) is not int or version != VERSION:
+    if type(version) is not int or version not in READ_VERSIONS:
         raise _Bad(
             f"ROM model file version {json.dumps(version)[:20]} is not supported "
-            f"(this romkit reads version {VERSION})"
+            f"(this romkit reads versions {', '.join(map(str, READ_VERSIONS))})"
         )
+    if version == 1 and "swivel" in header:
+        raise _Bad("header swivel: not part of a version 1 model file")
     return header

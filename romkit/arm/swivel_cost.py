@@ -1,0 +1,60 @@
+"""The ``density: joint`` term of the naturalness cost: ``-log p(phi | wrist pose)``.
+
+`romkit.rom.conditional.SwivelDensity` gives the density of the swivel angle given the
+wrist pose in the shoulder's side frame. For arm postures `v` the arm's forward
+kinematics give the wrist pose and the swivel angle; the term is
+``-log(p + NLL_FLOOR)`` (nats; the floor keeps it finite where no training frame is
+near). Evaluated with numpy from the density's stored arrays.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from romkit.arm.ik import swivel_angle_from_positions
+from romkit.arm.model import ArmModel
+from romkit.rom.conditional import pose_features
+
+__all__ = ["DENSITY_KINDS", "NLL_FLOOR", "swivel_density_cost", "swivel_of"]
+
+#: ``density`` of the cost: the factorised joint densities (eq. 5) or the
+#: pose-conditioned swivel density.
+DENSITY_KINDS = ("factorised", "joint")
+#: Density floor of the term (per radian).
+NLL_FLOOR = 1e-3
+
+
+def swivel_of(density):
+    """The `SwivelDensity` of a `RomModel` (its ``swivel``) or the density itself."""
+    sw = getattr(density, "swivel", density)
+    if sw is None or not hasattr(sw, "score_samples") or not hasattr(sw, "phi_"):
+        raise ValueError(
+            "Expected a ROM model with a swivel density for `density: joint` "
+            "(fit one with `romkit fit` on takes), got none"
+        )
+    return sw
+
+
+def swivel_density_cost(v: np.ndarray, arm: ArmModel, density) -> np.ndarray:
+    """``-log(p(phi | wrist pose) + NLL_FLOOR)`` of arm postures.
+
+    Parameters
+    ----------
+    v : array-like, shape (..., 7)
+        Anatomical angles, radians.
+    arm : ArmModel
+    density : RomModel or SwivelDensity
+
+    Returns
+    -------
+    ndarray, shape (...)
+    """
+    sw = swivel_of(density)
+    v = np.asarray(v, dtype=float)
+    if v.shape[-1:] != (7,):
+        raise ValueError(f"Expected `v` to have shape (..., 7), got {v.shape}")
+    fk = arm.forward(v)
+    phi = swivel_angle_from_positions(arm, fk.elbow, fk.wrist)
+    X = pose_features(arm.points_to_side(fk.wrist), arm.rotations_to_side(fk.hand_rotation), arm.reach)
+    lp = sw.score_samples(X.reshape(-1, X.shape[-1]), phi.reshape(-1)).reshape(v.shape[:-1])
+    return -np.logaddexp(lp, np.log(NLL_FLOOR))

@@ -1,0 +1,58 @@
+"""Training data of the pose-conditioned swivel density, from a take.
+
+For each arm of a take: the wrist pose of every frame in the shoulder's side frame
+(`romkit.rom.conditional.pose_features`) and the recorded swivel angle, the frames whose
+elbow is within `MIN_RADIUS` of the shoulder-wrist axis left out (there the swivel
+angle is ill-defined), and CMU's inserted T-pose frame dropped.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from romkit.rom.conditional import pose_features
+from romkit.rom.takes import inserted_tpose_frames
+from romkit.skeleton.motion import Motion
+
+__all__ = ["MIN_RADIUS", "swivel_samples_from_motion"]
+
+#: Frames whose recorded elbow is closer than this to the shoulder-wrist axis (metres)
+#: are not used.
+MIN_RADIUS = 0.05
+
+
+def swivel_samples_from_motion(
+    motion: Motion, sides: tuple[str, ...] = ("left", "right"), *, rig=None
+) -> tuple[np.ndarray, np.ndarray]:
+    """Pose features and swivel angles of a take's arms, both sides pooled.
+
+    Parameters
+    ----------
+    motion : Motion
+    sides : tuple of str
+    rig : ArmRig, RigMapping or path, optional
+
+    Returns
+    -------
+    X : ndarray, shape (n, 12)
+    phi : ndarray, shape (n,)
+        Radians.
+    """
+    from romkit.arm.swivel_predict import recorded_swivel  # arm builds on rom's tables
+
+    keep = np.setdiff1d(np.arange(motion.n_frames), inserted_tpose_frames(motion))
+    xs, ps = [np.zeros((0, 12))], [np.zeros(0)]
+    for side in sides:
+        if not keep.size:
+            break
+        rec = recorded_swivel(motion, side, keep, rig=rig)
+        ok = rec.radius >= MIN_RADIUS
+        arm = rec.arm
+        X = pose_features(
+            arm.points_to_side(rec.pose.position[ok]),
+            arm.rotations_to_side(rec.pose.rotation[ok]),
+            arm.reach,
+        )
+        xs.append(X)
+        ps.append(rec.phi[ok])
+    return np.concatenate(xs), np.concatenate(ps)
