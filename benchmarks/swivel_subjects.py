@@ -29,6 +29,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+import swivel_fig2
 import validate_swivel as vs
 
 from romkit.arm import NaturalnessCost
@@ -56,7 +57,7 @@ SUBJECT_TAKES = (
     ("mixamo/freebvh_mixamo.bvh", "freebvh"),
 )
 #: Frames per take and arm (every `validate_swivel.STRIDE`-th off-axis frame at least).
-MAX_FRAMES = 300
+MAX_FRAMES = 150
 N_PHI = 360  # swivel samples per turn (1 deg)
 #: Candidate weights of the joint density term (displacement 1).
 W_GRID = (0.01, 0.03, 0.1, 0.3, 1.0, 3.0, 10.0)
@@ -70,6 +71,7 @@ METHODS = (
     ("joint-jarm", "default terms + pose-conditioned density, JARM box"),
     ("joint-learnt", "default terms + pose-conditioned density, learnt box"),
     ("joint-physical", "default terms + pose-conditioned density, physical box"),
+    ("joint-w3", "as joint-jarm with the default density weight 3 (grasp default)"),
     ("hand-axis", "leak check: elbow on the hand's long axis (no training)"),
 )
 
@@ -148,7 +150,7 @@ def fit_factorised(train: list[Arm]) -> RomModel:
 def fit_joint(train: list[Arm], groups: list[str], **params) -> SwivelDensity:
     X = np.concatenate([a.X for a in train])
     y = np.concatenate([a.rec.phi for a in train])
-    g = np.concatenate([np.full(a.X.shape[0], grp) for a, grp in zip(train, groups)])
+    g = np.concatenate([np.full(a.X.shape[0], grp) for a, grp in zip(train, groups, strict=True)])
     return SwivelDensity(**params).fit(X, y, groups=g)
 
 
@@ -174,7 +176,9 @@ def tune_w(inner: list[tuple[list[Arm], SwivelDensity]], masks) -> float:
     return best_w
 
 
-def evaluate_fold(train: list[Arm], test: list[Arm], inner_groups: list[str], label: str) -> dict:
+def evaluate_fold(
+    train: list[Arm], test: list[Arm], inner_groups: list[str], label: str, fig2: bool = False
+) -> dict:
     """Every method on `test`, trained on `train` (inner folds by `inner_groups`)."""
     t0 = time.perf_counter()
     train_phi = np.concatenate([a.rec.phi for a in train])
@@ -190,8 +194,8 @@ def evaluate_fold(train: list[Arm], test: list[Arm], inner_groups: list[str], la
     # inner folds: the weight of the density term, on training data only
     inner = []
     for g in sorted(set(inner_groups)):
-        tr = [a for a, gg in zip(train, inner_groups) if gg != g]
-        te = [a for a, gg in zip(train, inner_groups) if gg == g]
+        tr = [a for a, gg in zip(train, inner_groups, strict=True) if gg != g]
+        te = [a for a, gg in zip(train, inner_groups, strict=True) if gg == g]
         if tr and te:
             inner.append((te, fit_joint(tr, [gg for gg in inner_groups if gg != g], **fixed)))
     ws = {
@@ -210,13 +214,21 @@ def evaluate_fold(train: list[Arm], test: list[Arm], inner_groups: list[str], la
             "joint-jarm": _argmin_phi(a.base + ws["jarm"] * nll, a.jarm),
             "joint-learnt": _argmin_phi(a.base + ws["learnt"] * nll, learnt_mask(box, a)),
             "joint-physical": _argmin_phi(a.base + ws["physical"] * nll, a.physical),
+            "joint-w3": _argmin_phi(a.base + DEFAULT_WEIGHTS["density"] * nll, a.jarm),
         }
         pred["hand-axis"] = hand_axis_phi(a.rec)
         out[a.key] = {k: vs.swivel_error_degrees(p, a.rec.phi) for k, p in pred.items()}
         out[a.key]["_inside_jarm"] = vs_inside(a, jarm_1995_limits())
         out[a.key]["_inside_learnt"] = vs_inside(a, box)
+    counts = None
+    if fig2:  # Fig. 2 with the adopted cost (JARM box, the fold's weight)
+        rng = np.random.default_rng(0)
+        weights = {**BASE_WEIGHTS, "density": ws["jarm"]}
+        parts = [swivel_fig2.measure(a.rec, dens, weights, rng) for a in test]
+        counts = {k: int(sum(p[k] for p in parts)) for k in parts[0]}
     info = {
         "fold": label,
+        "fig2": counts,
         "train_frames": int(train_phi.size),
         "bandwidth": fixed,
         "weights": ws,
@@ -277,8 +289,10 @@ def summarise(folds: list[dict]) -> dict:
             inside["jarm"].append(errs["_inside_jarm"])
             inside["learnt"].append(errs["_inside_learnt"])
     summ = {k: stats(np.concatenate(v)) for k, v in pooled.items() if v}
+    fig = [f["info"]["fig2"] for f in folds if f["info"].get("fig2")]
+    fig2 = {k: int(sum(c[k] for c in fig)) for k in fig[0]} if fig else None
     share = {k: float(np.mean(np.concatenate(v))) for k, v in inside.items() if v}
-    return {"per_arm": per, "pooled": summ, "recorded_inside": share}
+    return {"per_arm": per, "pooled": summ, "recorded_inside": share, "fig2": fig2}
 
 
 def run(args) -> dict:
@@ -304,7 +318,7 @@ def run(args) -> dict:
     for s in subjects:
         train = [a for a in arms if a.subject != s]
         test = [a for a in arms if a.subject == s]
-        f = evaluate_fold(train, test, [a.subject for a in train], f"subject {s}")
+        f = evaluate_fold(train, test, [a.subject for a in train], f"subject {s}", fig2=True)
         print(f"  (a) {s}: w={f['info']['weights']} ({f['info']['seconds']:.0f} s)")
         loso.append(f)
     # (b) same subject, other takes
@@ -331,8 +345,8 @@ def run(args) -> dict:
         "frames": frames,
         "methods": [{"key": k, "label": lab} for k, lab in METHODS],
         "leak_check": leak_check(arms),
-        "loso": {"folds": [f["info"] for f in loso], **summarise(loso)},
-        "same_subject": {"folds": [f["info"] for f in same], **summarise(same)},
+        "loso": {**summarise(loso), "folds": [f["info"] for f in loso]},
+        "same_subject": {**summarise(same), "folds": [f["info"] for f in same]},
         "timing_s": {"load": t_load, "total": time.perf_counter() - t_start},
     }
 
@@ -381,7 +395,9 @@ def verdict(res: dict) -> dict:
     a, b = res["loso"]["pooled"], res["same_subject"]["pooled"]
     best = {}
     for name, part in (("loso", a), ("same_subject", b)):
-        joint = min((k for k, _ in METHODS if k.startswith("joint")), key=lambda k: part[k]["median_deg"])
+        joint = min(
+            (k for k, _ in METHODS if k.startswith("joint-")), key=lambda k: part[k]["median_deg"]
+        )
         best[name] = joint
     jarm_wins = all(
         part["joint-jarm"]["median_deg"] < part["fact"]["median_deg"] for part in (a, b)
@@ -394,8 +410,7 @@ def verdict(res: dict) -> dict:
         ),
         "joint_beats_factorised_both": jarm_wins,
         "learnt_beats_jarm_both": all(
-            part["joint-learnt"]["median_deg"] < part["joint-jarm"]["median_deg"]
-            for part in (a, b)
+            part["joint-learnt"]["median_deg"] < part["joint-jarm"]["median_deg"] for part in (a, b)
         ),
         "best_joint_variant": best,
     }
@@ -425,13 +440,32 @@ def report(res: dict, md: bool = True) -> str:
         lines += ["", "Folds (everything chosen on the training frames only):", ""]
         lines += _folds(part)
         lines.append("")
+    fig = res["loso"].get("fig2")
+    if fig:
+        n = fig["frames"]
+        lines += [
+            "### Fig. 2 with the adopted cost",
+            "",
+            f"On {n} held-out frames of (a) with a feasible swivel angle inside JARM "
+            f"(up to {swivel_fig2.FRAMES_PER_ARM} per arm, the fold's density and weight, "
+            f"the trunk upright), the cost sampled every {swivel_fig2.STEP_DEG:g} deg is "
+            f"unimodal on the feasible arc(s) in {100 * fig['unimodal'] / n:.1f} %; plain "
+            f"golden section on the longest arc reaches the dense sweep's minimum in "
+            f"{100 * fig['golden'] / n:.1f} %, the robust search in "
+            f"{100 * fig['robust'] / n:.1f} % (within a relative 1e-6).",
+            "",
+        ]
     lines += ["### Leak check", ""]
     lc = res["leak_check"]
     med = np.median([r["hand_axis_median_deg"] for r in lc.values()])
     lo_arm = min(lc, key=lambda k: lc[k]["hand_axis_median_deg"])
     lo = lc[lo_arm]["hand_axis_median_deg"]
-    dev = np.median([r["wrist_deviation_p5_p95"][1] - r["wrist_deviation_p5_p95"][0] for r in lc.values()])
-    fl = np.median([r["wrist_flexion_p5_p95"][1] - r["wrist_flexion_p5_p95"][0] for r in lc.values()])
+    dev = np.median(
+        [r["wrist_deviation_p5_p95"][1] - r["wrist_deviation_p5_p95"][0] for r in lc.values()]
+    )
+    fl = np.median(
+        [r["wrist_flexion_p5_p95"][1] - r["wrist_flexion_p5_p95"][0] for r in lc.values()]
+    )
     lines += [
         "The wrist pose given to the predictors is the hand rotation and the wrist position. "
         "If the rig built the hand's frame from the forearm (a wrist that never bends), the "
@@ -488,3 +522,83 @@ def main(args) -> int:
         with atomic_write(args.markdown) as fh:
             fh.write(markdown_page(res))
     return 0
+
+
+PAGE = """# Validation against real motion
+
+*This page is written by `benchmarks/validate_swivel.py --by-subject --markdown
+docs/validation.md` ({total:.0f} s on {cpus} CPUs shared with other jobs); edit the script,
+not the page. The older leave-one-*take*-out validation of the cost weights is in
+[validation_takes.md](validation_takes.md).*
+
+## What is measured
+
+The swivel angle `phi` is the one degree of freedom the wrist pose leaves to the arm
+(`romkit.arm.ik`). For every kept frame of real takes, the recorded wrist pose (hand
+rotation and wrist position in the arm model's frame, the trunk's motion removed) is
+given to each predictor, and its `phi` is compared with the recorded one (absolute
+wrapped error, deg).
+
+- **Subjects.** Every take of `../shared/mocap` with an arm-rich arm (elbow flexion
+  p5-p95 span >= {min_flex:g} deg over >= {min_frames} frames), grouped by subject: CMU
+  subject 1 (`cmu/01_01.bvh`, `cmu/subject01/01_02..06.amc`), CMU subject 3
+  (`cmu/subject03/`), CMU 11, CMU 12, and one subject per other source take (louise,
+  OptiTrack walk, milad, mocapbank, free Mixamo). The same motion in another format or
+  rig (`cmu/01_01.amc`, `iclone/001_01.bvh`) is not used.
+- **(a) Leave one subject out:** train on all other subjects, test on the subject.
+  **(b) Same subject, other takes:** for subjects with several arm-rich takes, train on
+  the subject's other takes only, test on the held-out take.
+- **Frames.** CMU's inserted T-pose is dropped; frames whose recorded elbow is within
+  5 cm of the shoulder-wrist axis are left out; the rest are taken every {stride}th
+  (more sparsely where needed) up to {max_frames} per take and arm. The same frames are
+  the training frames of the other folds.
+- **Search.** Every method's `phi` is the least cost on {n_phi} swivel samples (1 deg;
+  vectorised over frames and samples) inside its box; a frame with no sample inside the
+  box is searched in the physical domain of the angles. The default terms are
+  `romkit.arm.score.DEFAULT_WEIGHTS` (displacement 1, potential 0.01 with each frame's
+  recorded up direction, discomfort 1, marler2009).
+- **Methods.** `const`: the training frames' circular median `phi`. `disp`:
+  displacement only. `fact`: romkit's default cost with the factorised density (a
+  `RomModel` fitted on the training frames, eq. 5 with weight 3). `joint-*`: the
+  default terms without the factorised density plus `w * (-log(p(phi | pose) +
+  1e-3))` of `romkit.rom.conditional.SwivelDensity` fitted on the training frames, in
+  the JARM box, the learnt box of the training angles
+  (`romkit.rom.conditional.data_limits`: their 0.5-99.5 % range widened by 5 deg), or
+  the physical domain. `hand-axis` is the leak check below, not a predictor.
+- **Tuning on training data only.** The density's three bandwidths maximise the
+  held-out log-likelihood of `phi` given the pose, the folds being the training
+  subjects (a) or takes (b). The weight `w` (from {w_grid}) minimises the mean per-arm
+  median error over inner folds (one training subject (a) or take (b) out, densities
+  refitted without it, bandwidths kept). Nothing is chosen on the held-out frames.
+
+## Results
+
+{report}
+## What the numbers do not show
+
+- **Few subjects.** Six subjects with arm-rich takes, two of them (CMU 1 and 3) with
+  several takes; protocol (b) rests on those two. CMU 3's takes are walks; CMU 1's
+  are playground climbing and swinging.
+- **Joint centres are the exporters'.** The recorded `phi` inherits the rigs'
+  joint-centre and rest-pose errors.
+- **Frame by frame.** Each frame is predicted from its own wrist pose alone.
+- **The grid search.** 1 deg swivel samples; the grasp solver's robust search finds the
+  same minima (Fig. 2 above), so its errors differ from these by the sampling only.
+"""
+
+
+def markdown_page(res: dict) -> str:
+    """The whole docs/validation.md page."""
+    import os
+
+    return PAGE.format(
+        total=res["timing_s"]["total"],
+        cpus=os.cpu_count(),
+        min_flex=vs.MIN_FLEXION_RANGE,
+        min_frames=vs.MIN_FRAMES,
+        stride=res["stride"],
+        max_frames=res["max_frames"],
+        n_phi=res["n_phi"],
+        w_grid=", ".join(f"{w:g}" for w in res["w_grid"]),
+        report=report(res),
+    )

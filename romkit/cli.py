@@ -228,6 +228,11 @@ def build_parser() -> argparse.ArgumentParser:
         "--no-limits", action="store_true", help="do not learn the angle limits (faster)"
     )
     fit.add_argument(
+        "--no-swivel",
+        action="store_true",
+        help="do not fit the pose-conditioned swivel density (density: joint)",
+    )
+    fit.add_argument(
         "--limit-samples",
         type=int,
         default=0,
@@ -490,7 +495,7 @@ def _cmd_fit(args: argparse.Namespace) -> int:
                 jobs=args.jobs, executor=executor, limits=not args.no_limits,
                 limit_samples=args.limit_samples or None,
                 joints=tuple(args.joints), progress=progress, stage_progress=stage_progress,
-                rig=_rig(args),
+                rig=_rig(args), swivel=not args.no_swivel,
             )  # fmt: skip
         bar.close()
         for b in stages.values():

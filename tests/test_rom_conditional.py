@@ -41,7 +41,7 @@ def test_integrates_to_one_over_the_circle(fitted):
 
 
 def test_grid_and_pointwise_evaluation_agree(fitted):
-    d, X, y = fitted
+    d, X, _ = fitted
     g = np.array([-2.0, 0.3, 1.7])
     lp = d.log_pdf_grid(X[:5], g)
     for j, phi in enumerate(g):
@@ -101,7 +101,9 @@ def test_model_file_round_trip_version_2(tmp_path, fitted):
     m.save(path)
     back = RomModel.load(path)
     assert back.header_["version"] == 2
-    np.testing.assert_allclose(back.swivel.score_samples(X[:20], y[:20]), d.score_samples(X[:20], y[:20]))
+    np.testing.assert_allclose(
+        back.swivel.score_samples(X[:20], y[:20]), d.score_samples(X[:20], y[:20])
+    )
     assert "swivel density" in repr(back)
 
 
@@ -150,7 +152,9 @@ def test_cost_term_is_minus_log_density_of_the_fk_pose():
     v0 = rng.uniform(lim.lower, lim.upper, size=(300, 7))
     fk = arm.forward(v0)
     phi = swivel_angle_from_positions(arm, fk.elbow, fk.wrist)
-    X = pose_features(arm.points_to_side(fk.wrist), arm.rotations_to_side(fk.hand_rotation), arm.reach)
+    X = pose_features(
+        arm.points_to_side(fk.wrist), arm.rotations_to_side(fk.hand_rotation), arm.reach
+    )
     d = SwivelDensity(bandwidth=0.2, rotation_concentration=2.0, kappa=8.0).fit(X, phi)
     v = v0[:10]
     got = swivel_density_cost(v, arm, d)
@@ -174,7 +178,9 @@ def test_cost_term_is_lowest_at_the_trained_swivel_angle():
     phis = phi_true + 0.05 * rng.standard_normal(200)
     ik = solve_ik(arm, WristPose(pose.rotation.repeat(200, 0), pose.position.repeat(200, 0)), phis)
     fk = arm.forward(ik.angles)
-    X = pose_features(arm.points_to_side(fk.wrist), arm.rotations_to_side(fk.hand_rotation), arm.reach)
+    X = pose_features(
+        arm.points_to_side(fk.wrist), arm.rotations_to_side(fk.hand_rotation), arm.reach
+    )
     d = SwivelDensity(bandwidth=0.1, rotation_concentration=5.0, kappa=50.0).fit(X, phis)
     g = np.linspace(-np.pi, np.pi, 721)[:-1]
     v = solve_ik(arm, pose.reshape(1, 1), g[None, :]).angles[0]

@@ -48,7 +48,7 @@ def test_save_load_round_trip(small_fit, tmp_path):
                     (500, 7))  # fmt: skip
     np.testing.assert_array_equal(m2.densities(v), m.densities(v))
     h = m2.header_
-    assert h["format"] == FORMAT and h["version"] == 1
+    assert h["format"] == FORMAT and h["version"] == 2
     assert h["romkit_version"] and "quaternions" in h["conventions"]
     assert h["joints"]["shoulder"]["bandwidth_"] == m.densities_["shoulder"].bandwidth_
     assert h["provenance"]["takes"][0]["path"].endswith("synth_arm_c.bvh")

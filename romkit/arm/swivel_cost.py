@@ -15,11 +15,22 @@ from romkit.arm.ik import swivel_angle_from_positions
 from romkit.arm.model import ArmModel
 from romkit.rom.conditional import pose_features
 
-__all__ = ["DENSITY_KINDS", "NLL_FLOOR", "swivel_density_cost", "swivel_of"]
+__all__ = [
+    "DENSITY_CHOICES",
+    "DENSITY_KINDS",
+    "NLL_FLOOR",
+    "resolve_density_kind",
+    "swivel_density_cost",
+    "swivel_of",
+]
 
 #: ``density`` of the cost: the factorised joint densities (eq. 5) or the
 #: pose-conditioned swivel density.
 DENSITY_KINDS = ("factorised", "joint")
+#: What a scene's ``cost.density`` may say: a kind, or ``"auto"``.
+DENSITY_CHOICES = ("auto", *DENSITY_KINDS)
+#: The kind ``"auto"`` prefers when the model has a swivel density (docs/method.md).
+AUTO_KIND = "joint"
 #: Density floor of the term (per radian).
 NLL_FLOOR = 1e-3
 
@@ -33,6 +44,20 @@ def swivel_of(density):
             "(fit one with `romkit fit` on takes), got none"
         )
     return sw
+
+
+def resolve_density_kind(choice: str, model) -> str:
+    """The density kind a cost uses for a scene's ``cost.density`` and a model.
+
+    ``"auto"``: `AUTO_KIND` when the model carries a swivel density (a model fitted
+    with `romkit fit` on takes), else ``"factorised"`` (e.g. the shipped default
+    model, fitted on synthetic takes, has none).
+    """
+    if choice not in DENSITY_CHOICES:
+        raise ValueError(f"Expected `density` in {DENSITY_CHOICES}, got {choice!r}")
+    if choice != "auto":
+        return choice
+    return AUTO_KIND if getattr(model, "swivel", None) is not None else "factorised"
 
 
 def swivel_density_cost(v: np.ndarray, arm: ArmModel, density) -> np.ndarray:
@@ -55,6 +80,8 @@ def swivel_density_cost(v: np.ndarray, arm: ArmModel, density) -> np.ndarray:
         raise ValueError(f"Expected `v` to have shape (..., 7), got {v.shape}")
     fk = arm.forward(v)
     phi = swivel_angle_from_positions(arm, fk.elbow, fk.wrist)
-    X = pose_features(arm.points_to_side(fk.wrist), arm.rotations_to_side(fk.hand_rotation), arm.reach)
+    X = pose_features(
+        arm.points_to_side(fk.wrist), arm.rotations_to_side(fk.hand_rotation), arm.reach
+    )
     lp = sw.score_samples(X.reshape(-1, X.shape[-1]), phi.reshape(-1)).reshape(v.shape[:-1])
     return -np.logaddexp(lp, np.log(NLL_FLOOR))

@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from romkit.arm.score import DEFAULT_WEIGHTS
+from romkit.arm.swivel_cost import DENSITY_CHOICES
 from romkit.grasp.scene_schema import UNIT_SCALE, Checker, item, show, sub
 from romkit.grasp.scene_specs import (
     BodySpec,
@@ -242,7 +243,7 @@ def _solver(chk: Checker, value: object) -> SolverSpec | None:
 
 
 def _cost(chk: Checker, value: object) -> CostSpec | None:
-    d = chk.mapping({} if value is None else value, "cost", ("preset", "weights"))
+    d = chk.mapping({} if value is None else value, "cost", ("preset", "weights", "density"))
     if d is None:
         return None
     preset = chk.choice(d.get("preset", "marler2009"), "cost.preset", ("marler2009", "seed"))
@@ -255,7 +256,9 @@ def _cost(chk: Checker, value: object) -> CostSpec | None:
         x = chk.number(v, f"cost.weights.{k}", nonnegative=True)
         ok = ok and x is not None
         weights[k] = x
-    return CostSpec(preset, weights) if ok and preset is not None else None
+    density = chk.choice(d.get("density", "auto"), "cost.density", DENSITY_CHOICES)
+    ok = ok and density is not None
+    return CostSpec(preset, weights, density) if ok and preset is not None else None
 
 
 def _output(chk: Checker, value: object, base: Path) -> OutputSpec | None:

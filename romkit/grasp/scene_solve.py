@@ -22,6 +22,7 @@ from romkit.grasp.scene import Scene
 from romkit.io.atomic import FileSet, write_text
 from romkit.io.bvh_write import write_bvh
 from romkit.io.jsontext import json_text
+from romkit.arm.swivel_cost import resolve_density_kind
 from romkit.rom.reference import jarm_1995_limits
 from romkit.skeleton.kinematics import standing_height
 from romkit.skeleton.motion import Motion
@@ -115,8 +116,9 @@ def solve_scene(scene: Scene, *, rom=None) -> SceneSolution:
     for side in sides:
         arm, stature = _body(scene, side, body_motion)
         cost = NaturalnessCost(
-            arm, limits, dict(scene.cost.weights), preset=scene.cost.preset, density=rom
-        )
+            arm, limits, dict(scene.cost.weights), preset=scene.cost.preset, density=rom,
+            density_kind=resolve_density_kind(scene.cost.density, rom),
+        )  # fmt: skip
         hand = HandModel.from_stature(stature, side=side)
         c, s = scene.candidates, scene.solver
         results[side] = solve_grasp(

@@ -315,10 +315,13 @@ class CostSpec(_Spec):
     weights : dict of str to float
         Every term of `romkit.arm.score.DEFAULT_WEIGHTS`; terms not given in the scene
         keep their default.
+    density : {"auto", "factorised", "joint"}
+        The density term (`romkit.arm.swivel_cost.resolve_density_kind`).
     """
 
     preset: str = "marler2009"
     weights: dict = field(default_factory=dict)
+    density: str = "auto"
 
 
 @dataclass(frozen=True, eq=False)

@@ -30,6 +30,14 @@ def format_model_report(model: RomModel) -> str:
             f"  {j:<9} {d.n_frames_:8d}   {k:9.4g} ({np.degrees(1 / np.sqrt(k)):4.1f} deg)"
             f"   {nu:9.4g} ({np.degrees(1 / np.sqrt(nu)):4.1f} deg)"
         )
+    sw = getattr(model, "swivel", None)
+    if sw is not None:
+        lines.append("")
+        lines.append(
+            f"  swivel density p(phi | wrist pose): {sw.phi_.size} frames, position width "
+            f"{sw.bandwidth_:g} arm lengths, hand rotation k {sw.rotation_concentration_:g}, "
+            f"swivel kappa {sw.kappa_:g} ({np.degrees(1 / np.sqrt(sw.kappa_)):.1f} deg)"
+        )
     lim = model.limits
     if lim is not None:
         ref = jarm_1995_limits()
@@ -83,7 +91,16 @@ def model_report_dict(model: RomModel) -> dict:
         "units": {"angle": "deg"},
         "joints": {},
         "limits": None,
+        "swivel": None,
     }
+    sw = getattr(model, "swivel", None)
+    if sw is not None:
+        out["swivel"] = {
+            "frames": int(sw.phi_.size),
+            "position_bandwidth": float(sw.bandwidth_),
+            "rotation_concentration": float(sw.rotation_concentration_),
+            "kappa": float(sw.kappa_),
+        }
     for j in model.all_joints:
         d = model.densities_[j]
         k, nu = float(d.bandwidth_), float(d.twist_bandwidth_)
