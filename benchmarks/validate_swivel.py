@@ -1,7 +1,7 @@
 """Validation against real motion: predict each frame's swivel angle from its wrist pose.
 
 Run: ``python benchmarks/validate_swivel.py [--quick] [--json OUT] [--markdown PAGE]``
-(``--markdown docs/validation.md`` rewrites the validation page).
+(``--markdown docs/validation_takes.md`` rewrites the validation page).
 
 For every arm-rich take in ``../shared/mocap`` (``--mocap DIR``) and each of its arm-rich
 arms, every kept frame's recorded wrist pose (hand rotation and wrist position, in the arm
@@ -691,7 +691,7 @@ def published_table(res: dict) -> str:
 
 PAGE_TEMPLATE = """# Validation against real motion
 
-*This page is written by `benchmarks/validate_swivel.py --markdown docs/validation.md`
+*This page is written by `benchmarks/validate_swivel.py --markdown docs/validation_takes.md`
 ({mode}, gravity `{gravity}`, {total:.0f} s on {cpus} CPUs); edit the script, not the page.*
 
 ## What is measured
@@ -820,7 +820,7 @@ def summary_text(res: dict) -> str:
 
 
 def markdown_page(res: dict) -> str:
-    """The whole docs/validation.md page."""
+    """The whole docs/validation_takes.md page."""
     gravity_text = (
         "The potential-energy term uses each frame's recorded world up direction seen "
         "from the thorax (the trunk leans, and the arm's potential energy depends on where "
@@ -861,7 +861,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument(
         "--markdown",
         metavar="OUT",
-        help="write the validation page (e.g. docs/validation.md), atomically",
+        help="write the validation page (e.g. docs/validation_takes.md; --by-subject: docs/validation.md), atomically",
     )
     ap.add_argument(
         "--max-frames",

@@ -28,7 +28,7 @@ __all__ = [
 
 #: Weights of the naturalness terms: those that won on held-out real takes in
 #: benchmarks/validate_swivel.py (leave-one-take-out prediction of the swivel angle on
-#: CMU, OptiTrack and mocapbank takes; see docs/validation.md).
+#: CMU, OptiTrack and mocapbank takes; see docs/validation_takes.md).
 DEFAULT_WEIGHTS: dict[str, float] = {
     "displacement": 1.0,
     "potential": 0.01,

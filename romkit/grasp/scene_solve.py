@@ -13,6 +13,7 @@ import numpy as np
 
 from romkit.arm.costs import NaturalnessCost
 from romkit.arm.model import ArmModel
+from romkit.arm.swivel_cost import resolve_density_kind
 from romkit.arm.take import resolve_arm_rig
 from romkit.dofs import ARM_DOF_NAMES
 from romkit.grasp.hand import HandModel
@@ -22,7 +23,6 @@ from romkit.grasp.scene import Scene
 from romkit.io.atomic import FileSet, write_text
 from romkit.io.bvh_write import write_bvh
 from romkit.io.jsontext import json_text
-from romkit.arm.swivel_cost import resolve_density_kind
 from romkit.rom.reference import jarm_1995_limits
 from romkit.skeleton.kinematics import standing_height
 from romkit.skeleton.motion import Motion
