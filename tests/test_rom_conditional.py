@@ -227,3 +227,39 @@ def test_evaluating_a_swivel_density_needs_no_sklearn(tmp_path, fitted):
     lines = out.stdout.strip().splitlines()
     np.testing.assert_allclose(json.loads(lines[0]), d.score_samples(X[:3], y[:3]))
     assert lines[1] == "False"
+
+
+def test_auto_density_kind_follows_the_model(fitted):
+    from romkit.arm.swivel_cost import resolve_density_kind
+
+    d, _, _ = fitted
+    base = RomModel.default()
+    with_swivel = RomModel(base.densities_, swivel=d)
+    assert resolve_density_kind("auto", base) == "factorised"
+    assert resolve_density_kind("auto", with_swivel) == "joint"
+    assert resolve_density_kind("factorised", with_swivel) == "factorised"
+    with pytest.raises(ValueError, match="density"):
+        resolve_density_kind("both", base)
+
+
+def test_fit_takes_fits_a_swivel_density_from_the_takes(tmp_path):
+    from pathlib import Path
+
+    from romkit.rom import fit_takes
+
+    root = Path(__file__).resolve().parents[1] / "mocap_samples"
+    takes = [root / "reach.bvh"]
+    model = fit_takes(takes, limits=False, grid=(30, 60, 20)).model
+    sw = model.swivel
+    assert sw is not None and sw.phi_.size > 50
+    assert sw.features_.shape == (sw.phi_.size, 12)
+    # the stored poses: wrist within one arm length, hand rotations orthonormal
+    assert np.all(np.linalg.norm(sw.features_[:, :3], axis=1) <= 1.0 + 1e-9)
+    R = sw.features_[:, 3:].reshape(-1, 3, 3)
+    np.testing.assert_allclose(
+        R @ np.swapaxes(R, 1, 2), np.broadcast_to(np.eye(3), R.shape), atol=1e-9
+    )
+    model.save(tmp_path / "m.npz")
+    back = RomModel.load(tmp_path / "m.npz")
+    np.testing.assert_array_equal(back.swivel.features_, sw.features_)
+    assert fit_takes(takes, limits=False, grid=(30, 60, 20), swivel=False).model.swivel is None
