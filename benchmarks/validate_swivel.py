@@ -861,7 +861,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument(
         "--markdown",
         metavar="OUT",
-        help="write the validation page (e.g. docs/validation_takes.md; --by-subject: docs/validation.md), atomically",
+        help=(
+            "write the validation page atomically (docs/validation_takes.md; "
+            "with --by-subject: docs/validation.md)"
+        ),
     )
     ap.add_argument(
         "--max-frames",

@@ -114,7 +114,7 @@ def test_defaults():
     assert (s.solver.method, s.solver.scan, s.solver.basins) == ("robust", 72, 3)
     assert s.solver.tolerance == 1e-6
     assert s.cost.preset == "marler2009" and s.cost.weights == DEFAULT_WEIGHTS
-    assert s.cost.density == "auto"
+    assert s.cost.density == "auto" and s.solver.limits == "auto"
     assert s.output.json and s.output.bvh and s.output.render is None
     assert s.output.directory == (Path.cwd() / "out").resolve()
     np.testing.assert_array_equal(s.objects[0].rotation, np.eye(3))
@@ -257,6 +257,8 @@ def broken(path: str, value: object) -> dict:
         ("cost", {"preset": "x"}, "cost.preset", "expected one of marler2009, seed"),
         ("cost", {"weights": {"density": -1}}, "cost.weights.density", "a number >= 0"),
         ("cost", {"density": "both"}, "cost.density", "expected one of auto, factorised, joint"),
+        ("solver", {"limits": "aaos"}, "solver.limits",
+         "expected one of auto, learnt, jarm, physical"),
         # unknown keys
         ("grasp.typo", 1, "grasp.typo", "unknown key; expected one of object, type, point"),
         ("objects.1.height", 0.1, "objects[1].height",

@@ -262,4 +262,31 @@ def test_fit_takes_fits_a_swivel_density_from_the_takes(tmp_path):
     model.save(tmp_path / "m.npz")
     back = RomModel.load(tmp_path / "m.npz")
     np.testing.assert_array_equal(back.swivel.features_, sw.features_)
+    from romkit.rom.dataset import samples_from_file
+
+    angles = samples_from_file(takes[0]).angles
+    # per angle 0.5-99.5 % widened by 5 deg: nearly every fitted posture is inside
+    assert model.feasible.contains(angles).mean() >= 0.96
     assert fit_takes(takes, limits=False, grid=(30, 60, 20), swivel=False).model.swivel is None
+
+
+def test_resolve_limits_follows_the_model(fitted, tmp_path):
+    from romkit.arm.swivel_cost import resolve_limits
+
+    d, _, _ = fitted
+    base = RomModel.default()
+    rng = np.random.default_rng(3)
+    box = data_limits(rng.normal(0.0, 0.4, size=(500, 7)))
+    m = RomModel(base.densities_, swivel=d, feasible=box)
+    assert resolve_limits("auto", base).source == jarm_1995_limits().source
+    assert resolve_limits("auto", m) is box and resolve_limits("learnt", m) is box
+    assert resolve_limits("jarm", m).source == jarm_1995_limits().source
+    phys = resolve_limits("physical", m)
+    assert np.all(phys.lower <= jarm_1995_limits().lower)
+    with pytest.raises(ValueError, match="learnt feasibility box"):
+        resolve_limits("learnt", base)
+    m.save(tmp_path / "m.npz")
+    back = RomModel.load(tmp_path / "m.npz").feasible
+    np.testing.assert_array_equal(back.lower, box.lower)
+    np.testing.assert_array_equal(back.upper, box.upper)
+    assert back.names == box.names and back.source == box.source

@@ -14,12 +14,16 @@ import numpy as np
 from romkit.arm.ik import swivel_angle_from_positions
 from romkit.arm.model import ArmModel
 from romkit.rom.conditional import pose_features
+from romkit.rom.limits import DEFAULT_PHYSICAL_BOUNDS
+from romkit.rom.reference import JointLimits, jarm_1995_limits
 
 __all__ = [
     "DENSITY_CHOICES",
     "DENSITY_KINDS",
+    "LIMIT_CHOICES",
     "NLL_FLOOR",
     "resolve_density_kind",
+    "resolve_limits",
     "swivel_density_cost",
     "swivel_of",
 ]
@@ -58,6 +62,35 @@ def resolve_density_kind(choice: str, model) -> str:
     if choice != "auto":
         return choice
     return AUTO_KIND if getattr(model, "swivel", None) is not None else "factorised"
+
+
+#: What a scene's ``solver.limits`` may say.
+LIMIT_CHOICES = ("auto", "learnt", "jarm", "physical")
+
+
+def resolve_limits(choice: str, model) -> JointLimits:
+    """The feasibility box of the swivel search for a scene's ``solver.limits``.
+
+    ``"learnt"``: the model's learnt box (``model.feasible``, fitted by `romkit fit`);
+    ``"jarm"``: JARM 1995; ``"physical"``: the angles' domains; ``"auto"``: the learnt
+    box when the model has one, else JARM 1995 (docs/method.md).
+    """
+    if choice not in LIMIT_CHOICES:
+        raise ValueError(f"Expected `limits` in {LIMIT_CHOICES}, got {choice!r}")
+    learnt = getattr(model, "feasible", None)
+    if choice == "learnt" and learnt is None:
+        raise ValueError(
+            "Expected a ROM model with a learnt feasibility box for `limits: learnt` "
+            "(fit one with `romkit fit` on takes), got none"
+        )
+    if choice == "learnt" or (choice == "auto" and learnt is not None):
+        return learnt
+    if choice == "physical":
+        names = tuple(DEFAULT_PHYSICAL_BOUNDS)
+        lo = [DEFAULT_PHYSICAL_BOUNDS[n][0] for n in names]
+        hi = [DEFAULT_PHYSICAL_BOUNDS[n][1] for n in names]
+        return JointLimits(np.array(lo), np.array(hi), names, "physical domain of the arm angles")
+    return jarm_1995_limits()
 
 
 def swivel_density_cost(v: np.ndarray, arm: ArmModel, density) -> np.ndarray:

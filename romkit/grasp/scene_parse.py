@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from romkit.arm.score import DEFAULT_WEIGHTS
-from romkit.arm.swivel_cost import DENSITY_CHOICES
+from romkit.arm.swivel_cost import DENSITY_CHOICES, LIMIT_CHOICES
 from romkit.grasp.scene_schema import UNIT_SCALE, Checker, item, show, sub
 from romkit.grasp.scene_specs import (
     BodySpec,
@@ -223,7 +223,7 @@ def _candidates(chk: Checker, value: object) -> CandidateSpec | None:
 
 
 def _solver(chk: Checker, value: object) -> SolverSpec | None:
-    keys = ("method", "scan", "basins", "tolerance", "max_iterations")
+    keys = ("method", "scan", "basins", "tolerance", "max_iterations", "limits")
     d = chk.mapping({} if value is None else value, "solver", keys)
     if d is None:
         return None
@@ -238,6 +238,7 @@ def _solver(chk: Checker, value: object) -> SolverSpec | None:
         chk.integer(
             d.get("max_iterations", s.max_iterations), "solver.max_iterations", 1, MAX_ITERATIONS
         ),
+        chk.choice(d.get("limits", s.limits), "solver.limits", LIMIT_CHOICES),
     )
     return None if _missing(*vals) else SolverSpec(*vals)
 

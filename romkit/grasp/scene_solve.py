@@ -13,7 +13,7 @@ import numpy as np
 
 from romkit.arm.costs import NaturalnessCost
 from romkit.arm.model import ArmModel
-from romkit.arm.swivel_cost import resolve_density_kind
+from romkit.arm.swivel_cost import resolve_density_kind, resolve_limits
 from romkit.arm.take import resolve_arm_rig
 from romkit.dofs import ARM_DOF_NAMES
 from romkit.grasp.hand import HandModel
@@ -23,7 +23,6 @@ from romkit.grasp.scene import Scene
 from romkit.io.atomic import FileSet, write_text
 from romkit.io.bvh_write import write_bvh
 from romkit.io.jsontext import json_text
-from romkit.rom.reference import jarm_1995_limits
 from romkit.skeleton.kinematics import standing_height
 from romkit.skeleton.motion import Motion
 
@@ -110,7 +109,7 @@ def solve_scene(scene: Scene, *, rom=None) -> SceneSolution:
     sides = ("left", "right") if scene.arm_side == "both" else (scene.arm_side,)
     primitive = scene.grasp_object.to_primitive()
     point, normal = scene.grasp_point()
-    limits = jarm_1995_limits()
+    limits = resolve_limits(scene.solver.limits, rom)
     results = {}
     body_motion = _read_body_motion(scene)
     for side in sides:

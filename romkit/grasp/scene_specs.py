@@ -295,6 +295,8 @@ class SolverSpec(_Spec):
         Width of the phi bracket at which golden-section search stops, radians.
     max_iterations : int
         Cap on golden-section iterations.
+    limits : {"auto", "learnt", "jarm", "physical"}
+        Feasibility box of the search (`romkit.arm.swivel_cost.resolve_limits`).
     """
 
     method: str = "robust"
@@ -302,6 +304,7 @@ class SolverSpec(_Spec):
     basins: int = 3
     tolerance: float = 1e-6
     max_iterations: int = 200
+    limits: str = "auto"
 
 
 @dataclass(frozen=True, eq=False)

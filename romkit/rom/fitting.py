@@ -303,7 +303,8 @@ def fit_takes(
         A rig mapping file for every take (docs/rigs.md); arms detected by default.
     swivel : bool
         Also fit the pose-conditioned swivel density (`romkit.rom.conditional`) when the
-        arm joints are fitted, the takes being its held-out folds.
+        arm joints are fitted, the takes being its held-out folds, and the learnt
+        feasibility box of the fitted angles (`data_limits`, the model's ``feasible``).
 
     Raises
     ------
@@ -357,4 +358,8 @@ def fit_takes(
     )
     if swivel:
         model.swivel = fit_swivel_density(takes, random_state)
+        if model.swivel is not None and angles.shape[0] >= MIN_FIT_SAMPLES:
+            from romkit.rom.conditional import data_limits
+
+            model.feasible = data_limits(angles)
     return FitResult(model, takes, skipped, notes)

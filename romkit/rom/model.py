@@ -25,6 +25,7 @@ from romkit.rom.features import ARM_JOINTS, arm_joint_quaternions_from_angles
 from romkit.rom.grid import SwingTwistStats
 from romkit.rom.limits import LearntLimits, estimate_limits
 from romkit.rom.modelfile import RomModelFileError, read_model_file, write_model_file
+from romkit.rom.reference import JointLimits
 
 __all__ = ["DEFAULT_MODEL", "RomModel", "fit_joint_densities"]
 
@@ -95,6 +96,9 @@ class RomModel:
     swivel : SwivelDensity, optional
         The pose-conditioned density of the swivel angle (`romkit.rom.conditional`),
         the ``density: joint`` term of the naturalness cost; files of version 1 have none.
+    feasible : JointLimits, optional
+        The learnt feasibility box of the swivel search (``limits: learnt``,
+        `romkit.rom.conditional.data_limits` of the fitted angles); version 2 files only.
     """
 
     def __init__(
@@ -103,11 +107,13 @@ class RomModel:
         limits: LearntLimits | None = None,
         provenance: dict[str, Any] | None = None,
         swivel: SwivelDensity | None = None,
+        feasible: JointLimits | None = None,
     ) -> None:
         self.densities_ = dict(densities)
         self.limits = limits
         self.provenance = dict(provenance or {})
         self.swivel = swivel
+        self.feasible = feasible
         self.header_: dict[str, Any] = {}  # the file's header, set by `load`
 
     # ------------------------------------------------------------------ fitting
@@ -243,6 +249,11 @@ class RomModel:
         if self.swivel is not None:
             header["swivel"], sa = self.swivel.to_arrays()
             arrays.update({f"swivel/{k}": np.asarray(a) for k, a in sa.items()})
+        if self.feasible is not None:
+            f = self.feasible
+            header["feasible"] = {"names": list(f.names), "source": f.source}
+            arrays["feasible/lower"] = np.asarray(self.feasible.lower, dtype=float)
+            arrays["feasible/upper"] = np.asarray(self.feasible.upper, dtype=float)
         write_model_file(path, header, arrays)
 
     @classmethod
@@ -273,7 +284,14 @@ class RomModel:
             if "swivel" in header:
                 sa = {k[len("swivel/") :]: a for k, a in arrays.items() if k.startswith("swivel/")}
                 swivel = SwivelDensity.from_arrays(header["swivel"], sa)
-            model = cls(densities, limits, header.get("provenance"), swivel)
+            feasible = None
+            if "feasible" in header:
+                f = header["feasible"]
+                feasible = JointLimits(
+                    arrays["feasible/lower"], arrays["feasible/upper"], tuple(f["names"]),
+                    f.get("source", ""),
+                )  # fmt: skip
+            model = cls(densities, limits, header.get("provenance"), swivel, feasible)
         except (KeyError, TypeError, ValueError, IndexError, ArithmeticError) as exc:
             # read_model_file checked the header and arrays; this is a safety net
             raise RomModelFileError(f"{os.fspath(path)}: corrupted ROM model ({exc})") from None

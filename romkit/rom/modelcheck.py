@@ -243,6 +243,17 @@ def array_specs(header: dict[str, Any]) -> dict[str, ArraySpec]:
             _fail(k, "a mapping", header[k])
     if "swivel" in header:
         specs.update(_swivel(header["swivel"]))
+    if "feasible" in header:
+        f = header["feasible"]
+        names = f.get("names") if isinstance(f, dict) else None
+        ok = isinstance(names, list) and names and len(names) <= MAX_LIMIT_DOFS
+        ok = ok and all(isinstance(n, str) and n for n in names) and len(set(names)) == len(names)
+        if not ok:
+            _fail("feasible.names", f"1 to {MAX_LIMIT_DOFS} distinct angle names", names)
+        if not isinstance(f.get("source", ""), str):
+            _fail("feasible.source", "a string", f.get("source"))
+        for k in ("lower", "upper"):
+            specs[f"feasible/{k}"] = ArraySpec("f", (len(names),), "finite")
     if "limits" not in header:
         return specs
     meta = header["limits"]

@@ -249,6 +249,7 @@ def _parse_header(raw: bytes) -> dict[str, Any]:
             f"ROM model file version {json.dumps(version)[:20]} is not supported "
             f"(this romkit reads versions {', '.join(map(str, READ_VERSIONS))})"
         )
-    if version == 1 and "swivel" in header:
-        raise _Bad("header swivel: not part of a version 1 model file")
+    for key in ("swivel", "feasible"):
+        if version == 1 and key in header:
+            raise _Bad(f"header {key}: not part of a version 1 model file")
     return header
