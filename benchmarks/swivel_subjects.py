@@ -492,8 +492,23 @@ def report(res: dict, md: bool = True) -> str:
         f"- At least 2x better than the constant on both: "
         f"{'yes' if v['target_2x_const'] else 'no'}.",
         f"- Pose-conditioned density beats the factorised one on both (a) and (b): "
-        f"{'yes' if v['joint_beats_factorised_both'] else 'no'}; the learnt box beats the "
-        f"JARM box on both: {'yes' if v['learnt_beats_jarm_both'] else 'no'}.",
+        f"{'yes' if v['joint_beats_factorised_both'] else 'no'} (medians "
+        f"{a['joint-jarm']['median_deg']:.2f} vs {a['fact']['median_deg']:.2f} and "
+        f"{b['joint-jarm']['median_deg']:.2f} vs {b['fact']['median_deg']:.2f} deg).",
+        f"- The learnt box beats the JARM box (both with the joint density) on both: "
+        f"{'yes' if v['learnt_beats_jarm_both'] else 'no'} (medians "
+        f"{a['joint-learnt']['median_deg']:.2f} vs {a['joint-jarm']['median_deg']:.2f} and "
+        f"{b['joint-learnt']['median_deg']:.2f} vs {b['joint-jarm']['median_deg']:.2f} deg; "
+        f"p90 {a['joint-learnt']['p90_deg']:.1f} vs {a['joint-jarm']['p90_deg']:.1f} and "
+        f"{b['joint-learnt']['p90_deg']:.1f} vs {b['joint-jarm']['p90_deg']:.1f} deg). "
+        "A median difference under about 0.5 deg is within the 1 deg swivel sampling.",
+        "",
+        "Takes used (arm-rich arms): "
+        + ", ".join(
+            f"`{t}` ({sub})"
+            for t, sub in dict((k.split("|")[0], sub) for k, sub in res["subjects"].items()).items()
+        )
+        + ".",
         "",
     ]
     return "\n".join(lines)
