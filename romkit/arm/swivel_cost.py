@@ -22,6 +22,7 @@ __all__ = [
     "DENSITY_KINDS",
     "LIMIT_CHOICES",
     "NLL_FLOOR",
+    "physical_limits",
     "resolve_density_kind",
     "resolve_limits",
     "swivel_density_cost",
@@ -86,11 +87,16 @@ def resolve_limits(choice: str, model) -> JointLimits:
     if choice == "learnt" or (choice == "auto" and learnt is not None):
         return learnt
     if choice == "physical":
-        names = tuple(DEFAULT_PHYSICAL_BOUNDS)
-        lo = [DEFAULT_PHYSICAL_BOUNDS[n][0] for n in names]
-        hi = [DEFAULT_PHYSICAL_BOUNDS[n][1] for n in names]
-        return JointLimits(np.array(lo), np.array(hi), names, "physical domain of the arm angles")
+        return physical_limits()
     return jarm_1995_limits()
+
+
+def physical_limits() -> JointLimits:
+    """The box of the angle representation's domains: every IK posture is inside it."""
+    names = tuple(DEFAULT_PHYSICAL_BOUNDS)
+    lo = [DEFAULT_PHYSICAL_BOUNDS[n][0] for n in names]
+    hi = [DEFAULT_PHYSICAL_BOUNDS[n][1] for n in names]
+    return JointLimits(np.array(lo), np.array(hi), names, "physical domain of the arm angles")
 
 
 def swivel_density_cost(v: np.ndarray, arm: ArmModel, density) -> np.ndarray:

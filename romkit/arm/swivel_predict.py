@@ -29,8 +29,8 @@ from numpy.typing import ArrayLike
 from romkit.arm.costs import NaturalnessCost
 from romkit.arm.ik import WristPose, solve_ik, swivel_angle_from_positions
 from romkit.arm.model import ArmModel
+from romkit.arm.swivel_cost import physical_limits
 from romkit.arm.take import arm_model_from_motion, arm_trajectory_from_motion, resolve_arm_rig
-from romkit.rom.limits import DEFAULT_PHYSICAL_BOUNDS
 from romkit.rom.reference import JointLimits
 from romkit.skeleton.motion import Motion
 
@@ -52,14 +52,6 @@ GRAVITY_MODES = ("recorded", "thorax")
 UP_GRID = 0.07
 #: Frames searched per `search_swivel` call.
 CHUNK = 500
-
-
-def physical_limits() -> JointLimits:
-    """The box of the angle representation's domains: every IK posture is inside it."""
-    names = tuple(DEFAULT_PHYSICAL_BOUNDS)
-    lo = [DEFAULT_PHYSICAL_BOUNDS[n][0] for n in names]
-    hi = [DEFAULT_PHYSICAL_BOUNDS[n][1] for n in names]
-    return JointLimits(np.array(lo), np.array(hi), names, "physical domain of the arm angles")
 
 
 @dataclass(frozen=True)
