@@ -167,7 +167,9 @@ def malformed_models(base: bytes) -> dict[str, bytes]:
         "version_string": _with_header(base, _set("version", "1")),
         "version_float": _with_header(base, _set("version", 1.0)),
         "version_99": _with_header(base, _set("version", 99)),
-        "version_huge_int": _npz(arrays, text.replace('"version": 1', '"version": 1' + "0" * 5000)),
+        "version_huge_int": _npz(
+            arrays, text.replace(f'"version": {head["version"]}', '"version": 1' + "0" * 5000)
+        ),
         "format_other": _with_header(base, _set("format", "numpy")),
         "header_not_utf8": _npz(arrays, b"\xff\xfe{" * 10),
         "header_not_json": _npz(arrays, "{not json"),
