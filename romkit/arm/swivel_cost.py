@@ -41,7 +41,21 @@ NLL_FLOOR = 1e-3
 
 
 def swivel_of(density):
-    """The `SwivelDensity` of a `RomModel` (its ``swivel``) or the density itself."""
+    """The `SwivelDensity` of a `RomModel` (its ``swivel``) or the density itself.
+
+    Parameters
+    ----------
+    density : RomModel or SwivelDensity
+
+    Returns
+    -------
+    SwivelDensity
+
+    Raises
+    ------
+    ValueError
+        If there is no fitted swivel density.
+    """
     sw = getattr(density, "swivel", density)
     if sw is None or not hasattr(sw, "score_samples") or not hasattr(sw, "phi_"):
         raise ValueError(
@@ -57,6 +71,16 @@ def resolve_density_kind(choice: str, model) -> str:
     ``"auto"``: `AUTO_KIND` when the model carries a swivel density (a model fitted
     with `romkit fit` on takes), else ``"factorised"`` (e.g. the shipped default
     model, fitted on synthetic takes, has none).
+
+    Parameters
+    ----------
+    choice : {"auto", "factorised", "joint"}
+    model : RomModel or None
+
+    Returns
+    -------
+    str
+        ``"factorised"`` or ``"joint"``.
     """
     if choice not in DENSITY_CHOICES:
         raise ValueError(f"Expected `density` in {DENSITY_CHOICES}, got {choice!r}")
@@ -75,6 +99,15 @@ def resolve_limits(choice: str, model) -> JointLimits:
     ``"learnt"``: the model's learnt box (``model.feasible``, fitted by `romkit fit`);
     ``"jarm"``: JARM 1995; ``"physical"``: the angles' domains; ``"auto"``: the learnt
     box when the model has one, else JARM 1995 (docs/method.md).
+
+    Parameters
+    ----------
+    choice : {"auto", "learnt", "jarm", "physical"}
+    model : RomModel or None
+
+    Returns
+    -------
+    JointLimits
     """
     if choice not in LIMIT_CHOICES:
         raise ValueError(f"Expected `limits` in {LIMIT_CHOICES}, got {choice!r}")
@@ -92,7 +125,12 @@ def resolve_limits(choice: str, model) -> JointLimits:
 
 
 def physical_limits() -> JointLimits:
-    """The box of the angle representation's domains: every IK posture is inside it."""
+    """The box of the angle representation's domains: every IK posture is inside it.
+
+    Returns
+    -------
+    JointLimits
+    """
     names = tuple(DEFAULT_PHYSICAL_BOUNDS)
     lo = [DEFAULT_PHYSICAL_BOUNDS[n][0] for n in names]
     hi = [DEFAULT_PHYSICAL_BOUNDS[n][1] for n in names]

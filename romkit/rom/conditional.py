@@ -180,7 +180,17 @@ class SwivelDensity:
         self.random_state = random_state
 
     def get_params(self, deep: bool = True) -> dict[str, Any]:
-        """The constructor's parameters (scikit-learn convention)."""
+        """The constructor's parameters (scikit-learn convention).
+
+        Parameters
+        ----------
+        deep : bool
+            Unused (no sub-estimators).
+
+        Returns
+        -------
+        dict
+        """
         del deep
         keys = ("bandwidth", "rotation_concentration", "kappa", "cv_max_samples")
         return {k: getattr(self, k) for k in keys + ("max_samples", "random_state")}
@@ -198,6 +208,11 @@ class SwivelDensity:
         groups : array-like, shape (n,), optional
             Take of each frame: the held-out folds of the selection. Without it (or
             with one group) the folds are five contiguous blocks.
+
+        Returns
+        -------
+        SwivelDensity
+            Itself.
         """
         X = _check_features(X)
         y = np.asarray(y, dtype=float).reshape(-1)
@@ -271,10 +286,16 @@ class SwivelDensity:
     def pose_log_weights(self, X: Any) -> tuple[np.ndarray, np.ndarray]:
         """Normalised log kernel weights of the training frames for poses `X`.
 
+        Parameters
+        ----------
+        X : array-like, shape (m, 12)
+
         Returns
         -------
         lw : ndarray, shape (m, n)
             ``log w_i - log sum_i w_i``.
+        d2 : ndarray, shape (m, n)
+            Squared position distances.
         """
         self._check_fitted()
         X = _check_features(X)
@@ -313,7 +334,18 @@ class SwivelDensity:
         return out
 
     def score_samples(self, X: Any, y: Any) -> np.ndarray:
-        """``log p(y_i | X_i)`` per frame, nats; `X` (n, 12), `y` (n,) radians."""
+        """``log p(y_i | X_i)`` per frame, nats.
+
+        Parameters
+        ----------
+        X : array-like, shape (n, 12)
+        y : array-like, shape (n,)
+            Swivel angles, radians.
+
+        Returns
+        -------
+        ndarray, shape (n,)
+        """
         self._check_fitted()
         X = _check_features(X)
         y = np.asarray(y, dtype=float).reshape(-1)
@@ -329,12 +361,28 @@ class SwivelDensity:
         return out
 
     def score(self, X: Any, y: Any) -> float:
-        """Mean log-likelihood per frame (nats)."""
+        """Mean log-likelihood per frame (nats).
+
+        Parameters
+        ----------
+        X : array-like, shape (n, 12)
+        y : array-like, shape (n,)
+
+        Returns
+        -------
+        float
+        """
         return float(np.mean(self.score_samples(X, y)))
 
     # ------------------------------------------------------------------ storage
     def to_arrays(self) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
-        """JSON-able parameters and plain arrays for a model file."""
+        """JSON-able parameters and plain arrays for a model file.
+
+        Returns
+        -------
+        params : dict
+        arrays : dict of str to ndarray
+        """
         self._check_fitted()
         params = {
             "bandwidth": self.bandwidth_,
@@ -346,7 +394,17 @@ class SwivelDensity:
 
     @classmethod
     def from_arrays(cls, params: dict[str, Any], arrays: dict[str, np.ndarray]) -> SwivelDensity:
-        """Inverse of `to_arrays` (the bandwidths fixed)."""
+        """Inverse of `to_arrays` (the bandwidths fixed).
+
+        Parameters
+        ----------
+        params : dict
+        arrays : dict of str to ndarray
+
+        Returns
+        -------
+        SwivelDensity
+        """
         est = cls(
             float(params["bandwidth"]),
             float(params["rotation_concentration"]),
