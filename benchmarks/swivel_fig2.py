@@ -17,7 +17,8 @@ import dataclasses
 import numpy as np
 
 from romkit.arm import NaturalnessCost, WristPose, solve_ik
-from romkit.rom import jarm_1995_limits
+from romkit.arm.joint_limits import jarm_1995_limits
+from romkit.posture.swivel import search_swivel
 
 STEP_DEG = 0.5
 REL_TOL = 1e-6
@@ -34,8 +35,6 @@ def local_minima(c: np.ndarray) -> np.ndarray:
 
 def measure(arm_rec, density, weights: dict, rng: np.random.Generator) -> dict:
     """Counts for up to `FRAMES_PER_ARM` frames of one held-out arm."""
-    from romkit.grasp.solver import search_swivel
-
     rec = arm_rec
     arm = dataclasses.replace(rec.arm, up=rec.arm.thorax[:, 1])
     lim = jarm_1995_limits()

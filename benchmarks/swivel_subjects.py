@@ -35,10 +35,12 @@ import validate_swivel as vs
 from romkit.arm import NaturalnessCost
 from romkit.arm.costs import density_cost
 from romkit.arm.ik import solve_ik, swivel_angle_from_positions
+from romkit.arm.joint_limits import jarm_1995_limits
 from romkit.arm.score import DEFAULT_WEIGHTS
-from romkit.arm.swivel_predict import RecordedSwivel, arms_by_gravity, physical_limits
-from romkit.rom import RomModel, SwingTwistDensity, jarm_1995_limits
-from romkit.rom.conditional import SwivelDensity, data_limits, pose_features
+from romkit.arm.swivel_cost import pose_features
+from romkit.posture.swivel_predict import RecordedSwivel, arms_by_gravity, physical_limits
+from romkit.rom import RomModel, SwingTwistDensity
+from romkit.rom.conditional import SwivelDensity, data_limits
 from romkit.rom.features import ARM_JOINTS, DISTAL_AXIS, arm_joint_quaternions_from_angles
 from romkit.rom.fitting import FIT_GRID
 

@@ -12,9 +12,10 @@ from scipy.spatial.transform import Rotation
 
 from romkit.arm import ArmModel, NaturalnessCost, WristPose, solve_ik
 from romkit.arm.ik import swivel_angle_from_positions
-from romkit.arm.swivel_cost import NLL_FLOOR, swivel_density_cost
-from romkit.rom import RomModel, jarm_1995_limits
-from romkit.rom.conditional import SwivelDensity, data_limits, log_i0, pose_features
+from romkit.arm.joint_limits import jarm_1995_limits
+from romkit.arm.swivel_cost import NLL_FLOOR, pose_features, swivel_density_cost
+from romkit.rom import RomModel
+from romkit.rom.conditional import SwivelDensity, data_limits, log_i0
 from romkit.rom.modelfile import RomModelFileError, read_model_file, write_model_file
 
 

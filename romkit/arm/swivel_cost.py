@@ -12,10 +12,8 @@ from __future__ import annotations
 import numpy as np
 
 from romkit.arm.ik import swivel_angle_from_positions
+from romkit.arm.joint_limits import DEFAULT_PHYSICAL_BOUNDS, JointLimits, jarm_1995_limits
 from romkit.arm.model import ArmModel
-from romkit.rom.conditional import pose_features
-from romkit.rom.limits import DEFAULT_PHYSICAL_BOUNDS
-from romkit.rom.reference import JointLimits, jarm_1995_limits
 
 __all__ = [
     "DENSITY_CHOICES",
@@ -23,6 +21,7 @@ __all__ = [
     "LIMIT_CHOICES",
     "NLL_FLOOR",
     "physical_limits",
+    "pose_features",
     "resolve_density_kind",
     "resolve_limits",
     "swivel_density_cost",
@@ -63,6 +62,32 @@ def swivel_of(density):
             "(fit one with `romkit fit` on takes), got none"
         )
     return sw
+
+
+def pose_features(position: np.ndarray, rotation: np.ndarray, reach: float) -> np.ndarray:
+    """Features of wrist poses in the side frame: ``(x / reach, R flattened)``.
+
+    Parameters
+    ----------
+    position : array-like, shape (..., 3)
+        Wrist relative to the shoulder, side-frame coordinates, metres.
+    rotation : array-like, shape (..., 3, 3)
+        Hand rotation in the side frame.
+    reach : float
+        Upper arm plus forearm length, metres.
+
+    Returns
+    -------
+    ndarray, shape (..., 12)
+    """
+    p = np.asarray(position, dtype=float)
+    r = np.asarray(rotation, dtype=float)
+    if p.shape[-1:] != (3,):
+        raise ValueError(f"Expected `position` to have shape (..., 3), got {p.shape}")
+    if r.shape[-2:] != (3, 3):
+        raise ValueError(f"Expected `rotation` to have shape (..., 3, 3), got {r.shape}")
+    r = np.broadcast_to(r, p.shape[:-1] + (3, 3))
+    return np.concatenate([p / float(reach), r.reshape(r.shape[:-2] + (9,))], axis=-1)
 
 
 def resolve_density_kind(choice: str, model) -> str:

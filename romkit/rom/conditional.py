@@ -28,8 +28,8 @@ from typing import Any
 
 import numpy as np
 
-from romkit.rom.limits import DEFAULT_PHYSICAL_BOUNDS
-from romkit.rom.reference import JointLimits
+from romkit.arm.joint_limits import DEFAULT_PHYSICAL_BOUNDS, JointLimits
+from romkit.arm.swivel_cost import pose_features
 
 __all__ = ["SwivelDensity", "data_limits", "pose_features"]
 
@@ -41,32 +41,6 @@ KAPPA_GRID = (2.0, 4.0, 8.0, 16.0, 32.0)
 CV_MAX_SAMPLES = 1500
 _CHUNK = 4096
 _N_FEATURES = 12
-
-
-def pose_features(position: np.ndarray, rotation: np.ndarray, reach: float) -> np.ndarray:
-    """Features of wrist poses in the side frame: ``(x / reach, R flattened)``.
-
-    Parameters
-    ----------
-    position : array-like, shape (..., 3)
-        Wrist relative to the shoulder, side-frame coordinates, metres.
-    rotation : array-like, shape (..., 3, 3)
-        Hand rotation in the side frame.
-    reach : float
-        Upper arm plus forearm length, metres.
-
-    Returns
-    -------
-    ndarray, shape (..., 12)
-    """
-    p = np.asarray(position, dtype=float)
-    r = np.asarray(rotation, dtype=float)
-    if p.shape[-1:] != (3,):
-        raise ValueError(f"Expected `position` to have shape (..., 3), got {p.shape}")
-    if r.shape[-2:] != (3, 3):
-        raise ValueError(f"Expected `rotation` to have shape (..., 3, 3), got {r.shape}")
-    r = np.broadcast_to(r, p.shape[:-1] + (3, 3))
-    return np.concatenate([p / float(reach), r.reshape(r.shape[:-2] + (9,))], axis=-1)
 
 
 def data_limits(

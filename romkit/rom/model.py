@@ -19,13 +19,13 @@ from typing import Any
 import numpy as np
 
 from romkit import __version__
+from romkit.arm.joint_limits import JointLimits
 from romkit.rom.conditional import SwivelDensity
 from romkit.rom.density import SwingTwistDensity
 from romkit.rom.features import ARM_JOINTS, arm_joint_quaternions_from_angles
 from romkit.rom.grid import SwingTwistStats
 from romkit.rom.limits import LearntLimits, estimate_limits
 from romkit.rom.modelfile import RomModelFileError, read_model_file, write_model_file
-from romkit.rom.reference import JointLimits
 
 __all__ = ["DEFAULT_MODEL", "RomModel", "fit_joint_densities"]
 

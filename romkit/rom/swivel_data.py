@@ -10,9 +10,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from romkit.rom.conditional import pose_features
+from romkit.arm.swivel_cost import pose_features
+from romkit.io.motion import Motion
+from romkit.posture.swivel_predict import recorded_swivel
 from romkit.rom.takes import inserted_tpose_frames
-from romkit.skeleton.motion import Motion
 
 __all__ = ["MIN_RADIUS", "swivel_samples_from_motion"]
 
@@ -38,8 +39,6 @@ def swivel_samples_from_motion(
     phi : ndarray, shape (n,)
         Radians.
     """
-    from romkit.arm.swivel_predict import recorded_swivel  # arm builds on rom's tables
-
     keep = np.setdiff1d(np.arange(motion.n_frames), inserted_tpose_frames(motion))
     xs, ps = [np.zeros((0, 12))], [np.zeros(0)]
     for side in sides:

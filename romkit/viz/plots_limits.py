@@ -17,7 +17,7 @@ def _as_limits(model_or_limits):
 
 
 def _learnt_pdf(lim, i: int, x: np.ndarray) -> np.ndarray:
-    from romkit.rom.limits import endpoint_log_pdf
+    from romkit.rom.limits_likelihood import endpoint_log_pdf
 
     dl = 0.0 if lim.dwell_lower is None else lim.dwell_lower[i]
     du = 0.0 if lim.dwell_upper is None else lim.dwell_upper[i]
@@ -74,7 +74,7 @@ def plot_limits(
     k = v.shape[1]
     lim, learnt = _as_limits(model_or_limits)
     if isinstance(reference, str):
-        from romkit.rom.reference import jarm_1995_limits
+        from romkit.arm.joint_limits import jarm_1995_limits
 
         if reference != "jarm":
             raise ValueError(f'Expected reference JointLimits, "jarm" or None, got {reference!r}')
