@@ -1,7 +1,7 @@
 """Validation against real motion: predict each frame's swivel angle from its wrist pose.
 
 Run: ``python benchmarks/validate_swivel.py [--quick] [--json OUT] [--markdown PAGE]``
-(``--markdown docs/validation.md`` rewrites the validation page).
+(``--markdown docs/validation_takes.md`` rewrites the validation page).
 
 For every arm-rich take in ``../shared/mocap`` (``--mocap DIR``) and each of its arm-rich
 arms, every kept frame's recorded wrist pose (hand rotation and wrist position, in the arm
@@ -691,7 +691,7 @@ def published_table(res: dict) -> str:
 
 PAGE_TEMPLATE = """# Validation against real motion
 
-*This page is written by `benchmarks/validate_swivel.py --markdown docs/validation.md`
+*This page is written by `benchmarks/validate_swivel.py --markdown docs/validation_takes.md`
 ({mode}, gravity `{gravity}`, {total:.0f} s on {cpus} CPUs); edit the script, not the page.*
 
 ## What is measured
@@ -820,7 +820,7 @@ def summary_text(res: dict) -> str:
 
 
 def markdown_page(res: dict) -> str:
-    """The whole docs/validation.md page."""
+    """The whole docs/validation_takes.md page."""
     gravity_text = (
         "The potential-energy term uses each frame's recorded world up direction seen "
         "from the thorax (the trunk leans, and the arm's potential energy depends on where "
@@ -861,7 +861,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument(
         "--markdown",
         metavar="OUT",
-        help="write the validation page (e.g. docs/validation.md), atomically",
+        help=(
+            "write the validation page atomically (docs/validation_takes.md; "
+            "with --by-subject: docs/validation.md)"
+        ),
     )
     ap.add_argument(
         "--max-frames",
@@ -887,7 +890,16 @@ def main(argv: list[str] | None = None) -> int:
         metavar="IN",
         help="re-print (and re-write --markdown) from a previous --json output, no run",
     )
+    ap.add_argument(
+        "--by-subject",
+        action="store_true",
+        help="validation by subject (leave one subject out; same subject, other takes)",
+    )
     args = ap.parse_args(argv)
+    if args.by_subject:
+        import swivel_subjects  # beside this script
+
+        return swivel_subjects.main(args)
     if args.max_frames is None:
         args.max_frames = 150 if args.quick else MAX_FRAMES
     if args.from_json:

@@ -244,6 +244,11 @@ def build_parser() -> argparse.ArgumentParser:
         "--no-limits", action="store_true", help="do not learn the angle limits (faster)"
     )
     fit.add_argument(
+        "--no-swivel",
+        action="store_true",
+        help="do not fit the pose-conditioned swivel density (density: joint)",
+    )
+    fit.add_argument(
         "--limit-samples",
         type=int,
         default=0,

@@ -214,7 +214,7 @@ def _cmd_fit(args: argparse.Namespace) -> int:
                 jobs=args.jobs, executor=executor, limits=not args.no_limits,
                 limit_samples=args.limit_samples or None,
                 joints=tuple(args.joints), progress=progress, stage_progress=stage_progress,
-                rig=_rig(args),
+                rig=_rig(args), swivel=not args.no_swivel,
             )  # fmt: skip
         bar.close()
         for b in stages.values():

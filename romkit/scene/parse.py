@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from romkit.arm.score import DEFAULT_WEIGHTS
+from romkit.arm.swivel_cost import DENSITY_CHOICES, LIMIT_CHOICES
 from romkit.scene.schema import UNIT_SCALE, Checker, item, show, sub
 from romkit.scene.specs import (
     BodySpec,
@@ -222,7 +223,7 @@ def _candidates(chk: Checker, value: object) -> CandidateSpec | None:
 
 
 def _solver(chk: Checker, value: object) -> SolverSpec | None:
-    keys = ("method", "scan", "basins", "tolerance", "max_iterations")
+    keys = ("method", "scan", "basins", "tolerance", "max_iterations", "limits")
     d = chk.mapping({} if value is None else value, "solver", keys)
     if d is None:
         return None
@@ -237,12 +238,13 @@ def _solver(chk: Checker, value: object) -> SolverSpec | None:
         chk.integer(
             d.get("max_iterations", s.max_iterations), "solver.max_iterations", 1, MAX_ITERATIONS
         ),
+        chk.choice(d.get("limits", s.limits), "solver.limits", LIMIT_CHOICES),
     )
     return None if _missing(*vals) else SolverSpec(*vals)
 
 
 def _cost(chk: Checker, value: object) -> CostSpec | None:
-    d = chk.mapping({} if value is None else value, "cost", ("preset", "weights"))
+    d = chk.mapping({} if value is None else value, "cost", ("preset", "weights", "density"))
     if d is None:
         return None
     preset = chk.choice(d.get("preset", "marler2009"), "cost.preset", ("marler2009", "seed"))
@@ -255,7 +257,9 @@ def _cost(chk: Checker, value: object) -> CostSpec | None:
         x = chk.number(v, f"cost.weights.{k}", nonnegative=True)
         ok = ok and x is not None
         weights[k] = x
-    return CostSpec(preset, weights) if ok and preset is not None else None
+    density = chk.choice(d.get("density", "auto"), "cost.density", DENSITY_CHOICES)
+    ok = ok and density is not None
+    return CostSpec(preset, weights, density) if ok and preset is not None else None
 
 
 def _output(chk: Checker, value: object, base: Path) -> OutputSpec | None:

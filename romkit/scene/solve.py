@@ -12,8 +12,8 @@ from typing import Any
 import numpy as np
 
 from romkit.arm.costs import NaturalnessCost
-from romkit.arm.joint_limits import jarm_1995_limits
 from romkit.arm.model import ArmModel
+from romkit.arm.swivel_cost import resolve_density_kind, resolve_limits
 from romkit.arm.take import resolve_arm_rig
 from romkit.dofs import ARM_DOF_NAMES
 from romkit.grasp.hand import HandModel
@@ -109,14 +109,15 @@ def solve_scene(scene: Scene, *, rom=None) -> SceneSolution:
     sides = ("left", "right") if scene.arm_side == "both" else (scene.arm_side,)
     primitive = scene.grasp_object.to_primitive()
     point, normal = scene.grasp_point()
-    limits = jarm_1995_limits()
+    limits = resolve_limits(scene.solver.limits, rom)
     results = {}
     body_motion = _read_body_motion(scene)
     for side in sides:
         arm, stature = _body(scene, side, body_motion)
         cost = NaturalnessCost(
-            arm, limits, dict(scene.cost.weights), preset=scene.cost.preset, density=rom
-        )
+            arm, limits, dict(scene.cost.weights), preset=scene.cost.preset, density=rom,
+            density_kind=resolve_density_kind(scene.cost.density, rom),
+        )  # fmt: skip
         hand = HandModel.from_stature(stature, side=side)
         c, s = scene.candidates, scene.solver
         results[side] = solve_grasp(
