@@ -26,6 +26,7 @@ from romkit.cli_commands import (
     _cmd_score,
     _cmd_synth,
 )
+from romkit.cli_logging import configure_logging
 
 _log = logging.getLogger("romkit.cli")
 
@@ -333,37 +334,6 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-class _Formatter(logging.Formatter):
-    """``romkit COMMAND: [error: ]message``."""
-
-    def __init__(self, command: str) -> None:
-        super().__init__()
-        self.command = command
-
-    def format(self, record: logging.LogRecord) -> str:
-        kind = "error: " if record.levelno >= logging.ERROR else ""
-        return f"romkit {self.command}: {kind}{record.getMessage()}"
-
-
-def _configure_logging(args: argparse.Namespace) -> None:
-    """Messages of every romkit logger to stderr, prefixed with the command."""
-    verbose, quiet = getattr(args, "verbose", 0), getattr(args, "quiet", False)
-    if quiet:
-        level = logging.ERROR
-    else:
-        level = (logging.WARNING, logging.INFO, logging.DEBUG)[min(verbose, 2)]
-    command = " ".join(x for x in (args.command, getattr(args, "what", None)) if x)
-    handler = logging.StreamHandler(sys.stderr)
-    handler.setFormatter(_Formatter(command))
-    handler.set_name("romkit.cli")
-    root = logging.getLogger("romkit")
-    for old in [h for h in root.handlers if h.get_name() == "romkit.cli"]:
-        root.removeHandler(old)
-    root.addHandler(handler)
-    root.setLevel(level)
-    root.propagate = False
-
-
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit status (`EXIT_OK` ...).
 
@@ -380,7 +350,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     """
     parser = build_parser()
     args = parser.parse_args(argv)
-    _configure_logging(args)
+    configure_logging(args)
     try:
         return int(args.func(args) or 0)
     except KeyboardInterrupt:

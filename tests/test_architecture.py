@@ -32,7 +32,16 @@ LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("grasp", ("romkit.grasp",)),
     ("scene", ("romkit.scene",)),
     ("viz", ("romkit.viz",)),
-    ("cli", ("romkit.cli", "romkit.cli_commands", "romkit.clidoc", "romkit.__main__")),
+    (
+        "cli",
+        (
+            "romkit.cli",
+            "romkit.cli_commands",
+            "romkit.cli_logging",
+            "romkit.clidoc",
+            "romkit.__main__",
+        ),
+    ),
 )
 
 #: Modules with a ``_MOVED`` table: names that moved out, resolved lazily with a
