@@ -51,13 +51,6 @@ def test_grasp_without_pictures_imports_no_fitting_or_plotting(tmp_path):
         assert not _loaded(mods, name), name
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason=(
-        "loading the ROM model builds SwingTwistDensity, a scikit-learn BaseEstimator: "
-        "sklearn.base imports scipy.stats and scipy.optimize (issue 12, open)"
-    ),
-)
 def test_grasp_without_pictures_imports_no_scipy_stats_or_sklearn(tmp_path):
     mods = _modules(
         "grasp", str(ROOT / "mocap_samples" / "scenes" / "mug.yaml"), "-o", str(tmp_path)

@@ -22,7 +22,6 @@ from romkit.rom.grid import (
     SwingTwistGrid,
     SwingTwistStats,
     bone_frame,
-    interpolate_log,
     smooth_table,
 )
 from romkit.rom.kernels import (
@@ -42,10 +41,9 @@ from romkit.rom.kernels import (
 )
 from romkit.rom.sphere import check_unit_vectors, rotate_z_to, select_kappa_sphere
 from romkit.rom.swing_twist import quat_from_swing_twist, swing_twist_from_quat
+from romkit.rom.table import SwingTwistTable
 
 __all__ = ["SwingTwistDensity"]
-
-_CHUNK = 1 << 16
 
 
 def _check_quat(q, fitting: bool = False, estimator=None) -> np.ndarray:
@@ -335,25 +333,7 @@ class SwingTwistDensity(MeanScoreMixin, BaseEstimator):
         if exact:
             d, tau, sing = self._bone(q)
             return self._exact(d, tau, sing)
-        out = np.empty(q.shape[0])
-        f = self.frame_
-        tol = np.sin(0.5 * self.singular_tol)
-        for s in range(0, q.shape[0], _CHUNK):  # chunks keep the temporaries in cache
-            c = q[s : s + _CHUNK]
-            w = c[:, 3]
-            cx, cy, cz = c[:, 0], c[:, 1], c[:, 2]
-            # vector part in the bone frame (bone axis = z); elementwise, no BLAS call
-            x = f[0, 0] * cx + f[0, 1] * cy + f[0, 2] * cz
-            y = f[1, 0] * cx + f[1, 1] * cy + f[1, 2] * cz
-            z = f[2, 0] * cx + f[2, 1] * cy + f[2, 2] * cz
-            n2 = x * x + y * y + z * z + w * w
-            theta = np.arccos(np.clip(1.0 - 2.0 * (x * x + y * y) / n2, -1.0, 1.0))
-            phi = np.arctan2(y * z - w * x, x * z + w * y)
-            tau = 2.0 * np.arctan2(z, w)
-            r = interpolate_log(self.table_, self.grid_, theta, phi, tau)
-            r[z * z + w * w < tol * tol * n2] = np.nan
-            out[s : s + _CHUNK] = r
-        return out
+        return self.table_evaluator().score_samples(q)
 
     def score_swing_twist(self, d, tau, exact: bool = False) -> np.ndarray:
         """Log density at swing directions and twists.
@@ -377,14 +357,14 @@ class SwingTwistDensity(MeanScoreMixin, BaseEstimator):
         tau = np.asarray(tau, dtype=float)
         if tau.shape != (d.shape[0],):
             raise ValueError(f"Expected `tau` to have shape ({d.shape[0]},), got {tau.shape}")
-        sing = ~np.isfinite(tau)
         if exact:
-            return self._exact(d, tau, sing)
-        t = np.where(sing, 0.0, tau)
-        theta = np.arccos(np.clip(d[:, 2], -1.0, 1.0))
-        r = interpolate_log(self.table_, self.grid_, theta, np.arctan2(d[:, 1], d[:, 0]), t)
-        r[sing] = np.nan
-        return r
+            return self._exact(d, tau, ~np.isfinite(tau))
+        return self.table_evaluator().score_swing_twist(d, tau)
+
+    def table_evaluator(self) -> SwingTwistTable:
+        """The fitted table as a light `SwingTwistTable` (what `score_samples` evaluates)."""
+        self._check_fitted()
+        return SwingTwistTable(self.table_, self.grid_, self.frame_, float(self.singular_tol))
 
     def _exact(self, d, tau, sing) -> np.ndarray:
         if self.samples_ is None:
@@ -504,13 +484,8 @@ class SwingTwistDensity(MeanScoreMixin, BaseEstimator):
         self = cls(axis=p["axis"], bandwidth=p["bandwidth"], twist_bandwidth=p["twist_bandwidth"],
                    cv=p["cv"], cv_max_samples=p["cv_max_samples"], grid=tuple(p["grid"]),
                    keep_samples=False, singular_tol=p["singular_tol"])  # fmt: skip
-        self.grid_ = SwingTwistGrid(*p["grid"])
-        table = np.asarray(state["table"], dtype=np.float32)
-        expect = (self.grid_.n_theta + 2, self.grid_.n_phi + 1, self.grid_.n_tau + 1)
-        if table.shape != expect:
-            raise ValueError(f"Expected `table` to have shape {expect}, got {table.shape}")
-        self.table_ = table
-        self.frame_ = np.asarray(state["frame"], dtype=float)
+        tab = SwingTwistTable.from_state(state)  # checks the table's shape
+        self.grid_, self.table_, self.frame_ = tab.grid, tab.table, tab.frame
         self.bandwidth_, self.twist_bandwidth_ = (
             float(p["bandwidth_"]),
             float(p["twist_bandwidth_"]),

@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from romkit.rom.kernels import log_vm_norm, log_vmf_norm
+from romkit.rom.norms import log_vm_norm, log_vmf_norm
 
 __all__ = ["SwingTwistGrid", "SwingTwistStats", "bone_frame", "interpolate_log", "smooth_table"]
 

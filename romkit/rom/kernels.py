@@ -15,6 +15,8 @@ from scipy.special import i0e, ive
 from sklearn.base import BaseEstimator, DensityMixin
 from sklearn.utils.validation import check_is_fitted
 
+from romkit.rom.norms import log_vm_norm, log_vmf_norm
+
 __all__ = [
     "MeanScoreMixin",
     "check_n_features",
@@ -31,22 +33,6 @@ __all__ = [
     "vm_kappa_estimate",
     "vmf_kappa_estimate",
 ]
-
-LOG_2PI = float(np.log(2.0 * np.pi))
-LOG_4PI = float(np.log(4.0 * np.pi))
-
-
-def log_vmf_norm(kappa) -> np.ndarray:
-    """Log normaliser of the vMF density on S^2, stable for every ``kappa >= 0``."""
-    k = np.asarray(kappa, dtype=float)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        out = np.log(k) - LOG_2PI - np.log(-np.expm1(-2.0 * k))
-    return np.where(k > 0, out, -LOG_4PI)
-
-
-def log_vm_norm(nu) -> np.ndarray:
-    """Log normaliser of the von Mises kernel written as ``exp(nu (cos t - 1))``."""
-    return -LOG_2PI - np.log(i0e(np.asarray(nu, dtype=float)))
 
 
 def check_weights(sample_weight, n: int) -> np.ndarray:

@@ -14,16 +14,19 @@ from collections.abc import Callable
 from concurrent.futures import Executor
 from importlib import resources
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from romkit import __version__
-from romkit.rom.density import SwingTwistDensity
 from romkit.rom.features import ARM_JOINTS, arm_joint_quaternions_from_angles
 from romkit.rom.grid import SwingTwistStats
 from romkit.rom.limits import LearntLimits, estimate_limits
 from romkit.rom.modelfile import RomModelFileError, read_model_file, write_model_file
+from romkit.rom.table import SwingTwistTable
+
+if TYPE_CHECKING:
+    from romkit.rom.density import SwingTwistDensity
 
 __all__ = ["DEFAULT_MODEL", "RomModel", "fit_joint_densities"]
 
@@ -44,6 +47,9 @@ CONVENTIONS = {
 
 
 def _fit_density(st: SwingTwistStats, density_params: dict[str, Any]) -> SwingTwistDensity:
+    # fitting only: scikit-learn (and scipy.stats) are slow to import; evaluating needs neither
+    from romkit.rom.density import SwingTwistDensity
+
     # the bone axis the statistics were taken about
     return SwingTwistDensity(axis=st.frame[2], **density_params).fit_stats(st)
 
@@ -91,6 +97,15 @@ class RomModel:
         Learnt limits of the 7 arm angles.
     provenance : dict, optional
         JSON-able facts: takes, frames, skeleton joints per take, notes.
+
+    Attributes
+    ----------
+    tables_ : dict of str to SwingTwistTable
+        Per joint, the density's table: what `log_pdf`, `pdf` and `densities` evaluate
+        (numpy only).
+    densities_ : dict of str to SwingTwistDensity
+        The scikit-learn estimators; a loaded model builds them from its file's state on
+        first access (so evaluating a loaded model never imports scikit-learn).
     """
 
     def __init__(
@@ -99,10 +114,35 @@ class RomModel:
         limits: LearntLimits | None = None,
         provenance: dict[str, Any] | None = None,
     ) -> None:
-        self.densities_ = dict(densities)
+        self._densities: dict[str, SwingTwistDensity] | None = dict(densities)
+        self._states: dict[str, dict[str, Any]] = {}
+        self.tables_ = {j: d.table_evaluator() for j, d in self._densities.items()}
         self.limits = limits
         self.provenance = dict(provenance or {})
         self.header_: dict[str, Any] = {}  # the file's header, set by `load`
+
+    @classmethod
+    def _from_states(
+        cls,
+        states: dict[str, dict[str, Any]],
+        limits: LearntLimits | None,
+        provenance: dict[str, Any] | None,
+    ) -> RomModel:
+        """A model of stored density states: tables now, estimators on demand."""
+        model = cls({}, limits, provenance)
+        model.tables_ = {j: SwingTwistTable.from_state(s) for j, s in states.items()}
+        model._states = states
+        model._densities = None
+        return model
+
+    @property
+    def densities_(self) -> dict[str, SwingTwistDensity]:
+        """Per joint, the fitted `SwingTwistDensity` (built from the file's state if loaded)."""
+        if self._densities is None:
+            from romkit.rom.density import SwingTwistDensity
+
+            self._densities = {j: SwingTwistDensity.from_state(s) for j, s in self._states.items()}
+        return self._densities
 
     # ------------------------------------------------------------------ fitting
     @classmethod
@@ -162,12 +202,12 @@ class RomModel:
     @property
     def joints(self) -> tuple[str, ...]:
         """The arm joints this model has densities for (those `densities` uses)."""
-        return tuple(j for j in ARM_JOINTS if j in self.densities_)
+        return tuple(j for j in ARM_JOINTS if j in self.tables_)
 
     @property
     def all_joints(self) -> tuple[str, ...]:
         """Every joint with a density: the arm joints, then skeleton joints by name."""
-        return self.joints + tuple(j for j in self.densities_ if j not in ARM_JOINTS)
+        return self.joints + tuple(j for j in self.tables_ if j not in ARM_JOINTS)
 
     def log_pdf(self, joint: str, rotations: np.ndarray, *, exact: bool = False) -> np.ndarray:
         """Log density of rotations of one joint.
@@ -182,12 +222,15 @@ class RomModel:
             Evaluate the KDE exactly instead of from the table (needs the samples,
             so only on a freshly fitted model).
         """
-        if joint not in self.densities_:
+        if joint not in self.tables_:
             raise KeyError(f"No density for joint {joint!r}; the model has {self.all_joints}")
         q = np.asarray(rotations, dtype=float)
         if q.shape[-1:] != (4,):
             raise ValueError(f"Expected `rotations` to have shape (..., 4), got {q.shape}")
-        flat = self.densities_[joint].score_samples(q.reshape(-1, 4), exact=exact)
+        if exact:
+            flat = self.densities_[joint].score_samples(q.reshape(-1, 4), exact=True)
+        else:
+            flat = self.tables_[joint].score_samples(q.reshape(-1, 4))
         return flat.reshape(q.shape[:-1])
 
     def pdf(self, joint: str, rotations: np.ndarray, *, exact: bool = False) -> np.ndarray:
@@ -250,17 +293,17 @@ class RomModel:
         """
         header, arrays = read_model_file(path)
         try:
-            densities = {}
+            states = {}
             for joint, params in header["joints"].items():
                 prefix = f"{joint}/"
                 state = {k[len(prefix) :]: a for k, a in arrays.items() if k.startswith(prefix)}
                 state["params"] = params
-                densities[joint] = SwingTwistDensity.from_state(state)
+                states[joint] = state
             limits = None
             if "limits" in header:
                 la = {k[len("limits/") :]: a for k, a in arrays.items() if k.startswith("limits/")}
                 limits = LearntLimits.from_state(la, header["limits"])
-            model = cls(densities, limits, header.get("provenance"))
+            model = cls._from_states(states, limits, header.get("provenance"))
         except (KeyError, TypeError, ValueError, IndexError, ArithmeticError) as exc:
             # read_model_file checked the header and arrays; this is a safety net
             raise RomModelFileError(f"{os.fspath(path)}: corrupted ROM model ({exc})") from None

@@ -1,0 +1,28 @@
+"""Log normalisers of the directional kernels (numpy and scipy.special only).
+
+Kept apart from `romkit.rom.kernels` (which builds on scikit-learn) so that evaluating a
+stored density table (`romkit.rom.table`) imports neither scikit-learn nor scipy.stats.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.special import i0e
+
+__all__ = ["LOG_2PI", "LOG_4PI", "log_vm_norm", "log_vmf_norm"]
+
+LOG_2PI = float(np.log(2.0 * np.pi))
+LOG_4PI = float(np.log(4.0 * np.pi))
+
+
+def log_vmf_norm(kappa) -> np.ndarray:
+    """Log normaliser of the vMF density on S^2, stable for every ``kappa >= 0``."""
+    k = np.asarray(kappa, dtype=float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        out = np.log(k) - LOG_2PI - np.log(-np.expm1(-2.0 * k))
+    return np.where(k > 0, out, -LOG_4PI)
+
+
+def log_vm_norm(nu) -> np.ndarray:
+    """Log normaliser of the von Mises kernel written as ``exp(nu (cos t - 1))``."""
+    return -LOG_2PI - np.log(i0e(np.asarray(nu, dtype=float)))
