@@ -61,6 +61,17 @@ def _log_flags() -> argparse.ArgumentParser:
     return common
 
 
+def _positive_int(text: str) -> int:
+    """An argparse type: an integer >= 1 (else a usage error, exit status 2)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {value}")
+    return value
+
+
 def _json_flag(p: argparse.ArgumentParser, what: str) -> None:
     p.add_argument("--json", action="store_true", help=f"print {what} as JSON on stdout")
 
@@ -210,7 +221,9 @@ def build_parser() -> argparse.ArgumentParser:
             "pooled) and/or skeleton joint names (local rotations); default the three roles"
         ),
     )
-    fit.add_argument("--jobs", type=int, default=1, metavar="N", help="worker processes (1)")
+    fit.add_argument(
+        "--jobs", type=_positive_int, default=1, metavar="N", help="worker processes (1)"
+    )
     fit.add_argument(
         "--scheduler",
         metavar="ADDRESS",
@@ -476,8 +489,6 @@ def _cmd_fit(args: argparse.Namespace) -> int:
     caught: list = []
     client = None
     try:
-        if args.jobs < 1:
-            raise ValueError(f"--jobs: expected at least 1, got {args.jobs}")
         executor = None
         if args.scheduler:
             from romkit.rom.fitting import dask_executor

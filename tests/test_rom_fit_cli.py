@@ -68,3 +68,13 @@ def test_fit_jobs_gives_the_same_model(tmp_path):
 
     v = np.radians([[30, 40, 0, 60, 0, 0, 0], [90, 20, 10, 100, 20, 10, 5]])
     np.testing.assert_array_equal(ma.densities(v), mb.densities(v))
+
+
+@pytest.mark.parametrize("jobs", ["0", "-1", "two"])
+def test_fit_bad_jobs_is_a_usage_error(tmp_path, capsys, jobs):
+    out = tmp_path / "m.npz"
+    with pytest.raises(SystemExit) as exc:
+        main(["fit", str(SAMPLES / "synth_arm_a.bvh"), "-o", str(out), "--jobs", jobs])
+    assert exc.value.code == 2
+    assert "argument --jobs: expected an integer >= 1" in capsys.readouterr().err
+    assert not out.exists()
