@@ -37,6 +37,7 @@ from romkit.arm.anthropometry import segment_parameters
 from romkit.arm.model import ArmModel, thorax_from_directions
 from romkit.skeleton.arms import ArmChain, find_arm
 from romkit.skeleton.calibration import Calibration, calibration_from_motion, rest_calibration
+from romkit.skeleton.chunks import pose_chunks
 from romkit.skeleton.kinematics import (
     Pose,
     forward_kinematics,
@@ -373,30 +374,40 @@ def arm_rig_from_motion(
     rig_ = replace(rig_, calibration=calibration)
     if not fit_twist or motion.n_frames < 3:
         return rig_
-    pose = forward_kinematics(motion) if pose is None else pose  # shared by all candidates
-    traj = arm_trajectory_from_motion(motion, side, rig=rig_, pose=pose)
-    rel = np.swapaxes(traj.thorax, -1, -2) @ traj.segments[:, 0]
-    ru = mirror_rotations(rel, side)  # upper arm in side-frame coordinates
-    fore = np.einsum("fji,fj->fi", traj.thorax, traj.wrist - traj.elbow)
-    fore *= np.array([1.0 if side == "left" else -1.0, 1.0, 1.0])
-    u = np.einsum("fji,fj->fi", ru, fore / np.linalg.norm(fore, axis=-1, keepdims=True))
+    # One FK shared by both passes for a take of one chunk; a longer take in chunks.
+    u = np.concatenate(
+        [_forearm_in_upper_arm(m, side, rig_, p) for m, p in pose_chunks(motion, pose)]
+    )
     flexion = np.degrees(np.arccos(np.clip(-u[:, 1], -1.0, 1.0)))
     if np.percentile(flexion, 90) < MIN_FLEXION_FOR_TWIST:
         return rig_
     xz = u[:, [0, 2]]
     _, vec = np.linalg.eigh(xz.T @ xz)
     e = vec[:, 0]
-    best: tuple[float, ArmRig] | None = None
+    cands = []
     for alpha in (np.arctan2(-e[1], e[0]), np.arctan2(e[1], -e[0])):
         cand = arm_rig_from_skeleton(
             motion.skeleton, side, chain=chain, twist=alpha, calibration=calibration, other=other
         )
-        cand = replace(cand, calibration=calibration)
-        v3 = arm_angles_from_motion(motion, side, rig=cand, pose=pose)[:, 3]
-        if best is None or np.median(v3) > best[0]:
-            best = (float(np.median(v3)), cand)
-    assert best is not None  # two candidates tried
-    return best[1]
+        cands.append(replace(cand, calibration=calibration))
+    v3 = np.concatenate(
+        [
+            np.stack([arm_angles_from_motion(m, side, rig=c, pose=p)[:, 3] for c in cands], 1)
+            for m, p in pose_chunks(motion, pose)
+        ]
+    )
+    med = np.median(v3, axis=0)
+    return cands[1] if med[1] > med[0] else cands[0]
+
+
+def _forearm_in_upper_arm(motion: Motion, side: str, rig: ArmRig, pose: Pose) -> np.ndarray:
+    """Unit forearm directions in the upper arm's side-frame coordinates, (n_frames, 3)."""
+    traj = arm_trajectory_from_motion(motion, side, rig=rig, pose=pose)
+    rel = np.swapaxes(traj.thorax, -1, -2) @ traj.segments[:, 0]
+    ru = mirror_rotations(rel, side)  # upper arm in side-frame coordinates
+    fore = np.einsum("fji,fj->fi", traj.thorax, traj.wrist - traj.elbow)
+    fore *= np.array([1.0 if side == "left" else -1.0, 1.0, 1.0])
+    return np.einsum("fji,fj->fi", ru, fore / np.linalg.norm(fore, axis=-1, keepdims=True))
 
 
 def resolve_arm_rig(

@@ -18,6 +18,7 @@ from romkit.arm.take import arm_angles_from_motion, arm_chains_from_motion, arm_
 from romkit.rom.features import ARM_JOINTS, arm_joint_quaternions, bone_axis
 from romkit.rom.takes import inserted_tpose_frames
 from romkit.skeleton.calibration import calibration_from_motion
+from romkit.skeleton.chunks import FRAME_CHUNK, pose_chunks
 from romkit.skeleton.kinematics import Pose, forward_kinematics
 from romkit.skeleton.motion import Motion
 from romkit.skeleton.rigfile import load_rig
@@ -84,23 +85,26 @@ def samples_from_motion(
 
     Notes
     -----
-    The take's forward kinematics is computed once and shared by the
-    calibration, the rest-twist fit, the angles and the joint rotations.
+    The forward kinematics of a take of up to `FRAME_CHUNK` frames is computed once and
+    shared by the calibration, the rest-twist fit, the angles and the joint rotations;
+    a longer take's is computed in chunks of frames by each stage (memory bounded
+    whatever the take's length).
     """
     name = motion.source or "<motion>"
     mapping = load_rig(rig)
     notes = []
     dropped = inserted_tpose_frames(motion) if drop_tpose else []
+    # inserted frames are the first and/or the last: the frames used are a slice (a view)
+    keep = slice(1 if 0 in dropped else 0, motion.n_frames - (motion.n_frames - 1 in dropped))
     if dropped:
-        keep: np.ndarray | slice = np.setdiff1d(np.arange(motion.n_frames), dropped)
         notes.append(f"{name}: dropped inserted T-pose frame(s) {dropped}")
-        used_motion = motion[keep]
-    else:
-        keep = slice(None)
-        used_motion = motion
-    full = forward_kinematics(motion, end_sites=True)
-    assert full.rotations is not None  # forward_kinematics computes them by default
-    pose = Pose(full.positions[keep], full.rotations[keep], full.end_sites[keep])
+    used_motion = motion[keep]
+    full = pose = None
+    if motion.n_frames <= FRAME_CHUNK:  # one FK for the whole take, shared by every stage
+        full = forward_kinematics(motion, end_sites=True)
+        assert full.rotations is not None  # forward_kinematics computes them by default
+        pose = Pose(full.positions[keep], full.rotations[keep], full.end_sites[keep])
+    # else each stage runs over chunks of frames (`pose_chunks`): bounded memory
     rest = mapping.rest_frame if mapping is not None else None
     calibration = calibration_from_motion(motion, rest, pose=full)
     chains, errors = arm_chains_from_motion(motion, rig=mapping, calibration=calibration)
@@ -115,9 +119,10 @@ def samples_from_motion(
         arm_rig = arm_rig_from_motion(
             used_motion, side, chain=chains[side], calibration=calibration, pose=pose
         )
-        angles.append(arm_angles_from_motion(used_motion, side, rig=arm_rig, pose=pose))
-        for k, q in arm_joint_quaternions(used_motion, side, rig=arm_rig, pose=pose).items():
-            joints[k].append(q)
+        for m, p in pose_chunks(used_motion, pose):
+            angles.append(arm_angles_from_motion(m, side, rig=arm_rig, pose=p))
+            for k, q in arm_joint_quaternions(m, side, rig=arm_rig, pose=p).items():
+                joints[k].append(q)
         roles[side] = arm_rig.chain.names(motion.skeleton)
         used[side] = used_motion.n_frames
     axes = {}

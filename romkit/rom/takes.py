@@ -18,13 +18,18 @@ JUMP_FACTOR = 5.0
 #: ... and a T-pose when both arms are this close (degrees) to abduction 90 with
 #: the elbow straight.
 TPOSE_TOLERANCE = 15.0
+_CHUNK = 1 << 15
 
 
 def _frame_changes(motion: Motion) -> np.ndarray:
     """Largest joint rotation change (degrees) between consecutive frames, (n_frames - 1,)."""
-    q = motion.quaternions
-    dots = np.abs(np.sum(q[1:] * q[:-1], axis=-1)).clip(0.0, 1.0)
-    return np.degrees(2.0 * np.arccos(dots)).max(axis=1)
+    n = motion.n_frames
+    out = np.empty(max(n - 1, 0))
+    for s in range(0, n - 1, _CHUNK):  # chunks: all joints' quaternions of a long take are GBs
+        q = motion[s : min(s + _CHUNK + 1, n)].quaternions
+        dots = np.abs(np.sum(q[1:] * q[:-1], axis=-1)).clip(0.0, 1.0)
+        out[s : s + q.shape[0] - 1] = np.degrees(2.0 * np.arccos(dots)).max(axis=1)
+    return out
 
 
 def _is_tpose(motion: Motion, frame: int) -> bool:

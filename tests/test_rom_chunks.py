@@ -1,0 +1,49 @@
+"""The per-frame stage of a fit in chunks of frames gives what one whole-take FK gives."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from conftest import SAMPLES, shared
+
+import romkit.rom.dataset as dataset
+import romkit.rom.takes as takes
+import romkit.skeleton.chunks as chunks
+from romkit.io.bvh import read_bvh
+from romkit.rom.dataset import samples_from_motion
+from romkit.skeleton.chunks import pose_chunks
+from romkit.skeleton.kinematics import forward_kinematics
+
+
+def test_pose_chunks_cover_the_take_with_its_fk():
+    motion = read_bvh(SAMPLES / "reach.bvh")
+    whole = forward_kinematics(motion)
+    parts = list(pose_chunks(motion, chunk=7))
+    assert [m.n_frames for m, _ in parts][:-1] == [7] * (len(parts) - 1)
+    assert sum(m.n_frames for m, _ in parts) == motion.n_frames
+    pos = np.concatenate([p.positions for _, p in parts])
+    rot = np.concatenate([p.rotations for _, p in parts])
+    np.testing.assert_allclose(pos, whole.positions, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(rot, whole.rotations, rtol=0, atol=1e-12)
+    # a given whole-take pose is used as it is; a short take is one chunk
+    [(m, p)] = pose_chunks(motion, whole, chunk=7)
+    assert m is motion and p is whole
+    assert len(list(pose_chunks(motion, chunk=motion.n_frames))) == 1
+    with pytest.raises(ValueError, match="`chunk` >= 1"):
+        next(pose_chunks(motion, chunk=0))
+
+
+@pytest.mark.parametrize("name", ["synth_arm_a.bvh", "reach.bvh", "cmu/01_01.bvh"])
+def test_samples_in_chunks_equal_the_whole_take(monkeypatch, name):
+    # cmu/01_01 has an inserted T-pose at frame 0 (dropped: the frames used are a slice)
+    motion = read_bvh(shared(name) if "/" in name else SAMPLES / name)
+    ref = samples_from_motion(motion)
+    n = motion.n_frames
+    monkeypatch.setattr(chunks, "FRAME_CHUNK", n // 5 + 1)
+    monkeypatch.setattr(dataset, "FRAME_CHUNK", n // 5 + 1)
+    monkeypatch.setattr(takes, "_CHUNK", n // 3 + 1)
+    got = samples_from_motion(motion)
+    assert got.sources == ref.sources
+    np.testing.assert_allclose(got.angles, ref.angles, rtol=0, atol=1e-10)
+    for j, q in ref.joints.items():
+        np.testing.assert_allclose(got.joints[j], q, rtol=0, atol=1e-10)
