@@ -7,7 +7,9 @@ peak memory of that process from ``os.wait4``. The baseline is ``romkit info`` o
 take, measured in the same run. The take (``cmu/01_01.bvh``) is tiled at the text level
 into temporary BVH files of 4x and 16x its frames (its inserted T-pose frame 0 once, then
 frames 1.. repeated) and, with ``--big-frames``, of about that many frames. ``--jobs 2``
-is timed against ``--jobs 1`` on the take (wall time). Per-stage CPU figures (read + angles
+is timed against ``--jobs 1`` on the take (wall time). The peak RSS of the ~1e6-frame
+fit (``--big-frames``) has the target 2 GB. Commands run with bytecode caching on
+(`benchmarks/_env.py`), as an installed romkit does. Per-stage CPU figures (read + angles
 + statistics, densities with their bandwidth choice, limits) come from one in-process
 `fit_takes` per take, whose limits are compared with those recorded before the fast fit
 (`benchmarks/fit_baseline.json`, written by the code of commit 9df02c2 with its defaults).
@@ -25,6 +27,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from _env import command_env
 
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parent
@@ -52,7 +55,8 @@ def tiled_bvh(src: Path, factor: float, out: Path) -> int:
 def run(argv: list[str]) -> dict:
     """One command in a fresh process: CPU s, wall s, peak RSS MB, exit status."""
     t0 = time.perf_counter()
-    p = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, cwd=REPO)
+    p = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, cwd=REPO,
+                         env=command_env())  # fmt: skip
     _, status, ru = os.wait4(p.pid, 0)
     wall = time.perf_counter() - t0
     err = p.stderr.read().decode(errors="replace")[-500:] if p.stderr else ""
@@ -120,6 +124,10 @@ def summarise(res: dict, old: dict) -> None:
     if "fit 16x" in c:
         r16 = c["fit 16x"]["cpu_s"] / c["fit 1x"]["cpu_s"]
         targets["fit 16x <= 3x fit 1x (CPU)"] = (r16, r16 <= 3.0)
+    big = [k for k in c if k.endswith(" frames")]
+    for k in big:
+        mb = c[k]["peak_mb"]
+        targets[f"{k}: peak RSS <= 2048 MB"] = (mb, mb <= 2048.0 and c[k]["rc"] == 0)
     rj = c["fit 1x --jobs 2"]["wall_s"] / c["fit 1x"]["wall_s"]
     targets["--jobs 2 faster than --jobs 1 (wall ratio)"] = (rj, rj < 1.0)
     n_in = n_all = 0
@@ -171,6 +179,10 @@ def main() -> None:
             label = f"fit {k:g}x" if k != "big" else f"fit {args.big_frames:.0e} frames"
             cmds[label] = [romkit, "fit", str(f), "-o", str(tmp / "m.npz"), "--quiet"]
         cmds["fit 1x --jobs 2"] = [*cmds["fit 1x"], "--jobs", "2"]
+        # fill the bytecode cache (benchmarks/_env.py) before anything is timed
+        warm = "import romkit.cli, romkit.rom.fitting, romkit.rom.report, romkit.io.reader"
+        subprocess.run([sys.executable, "-c", warm], env=command_env(), cwd=REPO, check=True)
+        run(cmds["info"])
         order = ["info", "fit 1x", "fit 1x --jobs 2"] + [c for c in cmds if c not in
                  ("info", "fit 1x", "fit 1x --jobs 2")]  # fmt: skip
         print(f"{'command (' + args.take + ')':34s} {'CPU s':>8s} {'wall s':>8s} "

@@ -33,7 +33,8 @@ and the imports are included), against the baseline
 ``python -c "import numpy, scipy.spatial.transform"`` measured in the same run,
 interleaved (baseline, then each command, per round). CPU time (user + system) of the
 child from ``resource.getrusage(RUSAGE_CHILDREN)``, minimum over `--command-repeats`
-rounds. ``romkit info`` of a take is timed beside them. Target: ``romkit grasp mug.yaml``
+rounds. ``romkit info`` of a take is timed beside them. Commands run with bytecode
+caching on (`benchmarks/_env.py`), as an installed romkit does. Target: ``romkit grasp mug.yaml``
 at most 1.5x the baseline. ``--commands-only`` runs only this part.
 """
 
@@ -49,6 +50,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from _env import command_env
 from scipy.optimize import minimize
 
 from romkit.arm import ArmModel, NaturalnessCost, WristPose, feasible_swivel
@@ -278,7 +280,8 @@ SCENES = Path(__file__).resolve().parents[1] / "mocap_samples" / "scenes"
 def _child_cpu(cmd: list[str]) -> float:
     """CPU seconds (user + system) of one child process running `cmd`."""
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, check=False)
+    subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, check=False,
+                   env=command_env())  # fmt: skip
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     return (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
 
