@@ -7,8 +7,8 @@ angle towards its upper limit until the first of the segments it moves touches t
 primitive: the root of ``f(theta) = min over those segments of segment_distance``
 (exact capsule-to-primitive signed distance, `romkit.grasp.contact`), bracketed by a
 scan of ``scan_steps`` angles and refined by bisection, keeping the side with
-``f >= 0`` (20 steps: the angle within 5e-8 rad, the result clear of the object by
-less than 1e-8 m typically). Any
+``f >= 0`` (15 steps: the scan's bracket of at most ~0.06 rad narrowed to 2e-6 rad,
+under 0.2 um at a fingertip 10 cm from the joint: contacts are needed to 0.1 mm). Any
 flexion joint, closing or not, whose segments already overlap the object opens
 instead, towards its lower limit, until they are clear. A joint that reaches its limit
 without contact stops there (``reached_limit``). With ``couple_dip`` a finger's PIP
@@ -158,7 +158,7 @@ def close_hand(
     wrist_p: np.ndarray,
     tolerance: float = 1e-3,
     scan_steps: int = 32,
-    bisections: int = 20,
+    bisections: int = 15,
 ) -> HandGrasp:
     """Close the hand of `grasp_type` on `primitive` for one or many wrist poses.
 
