@@ -572,10 +572,10 @@ class EndpointEstimator:
     n_walkers : int, default 32
         Number of emcee walkers (at least twice the number of parameters: 10 with
         dwell, 6 without).
-    n_steps : int, default 1000
+    n_steps : int, default 600
         Steps kept after burn-in. Convergence needs ``n_steps >= 50 * tau``; with the
         differential-evolution moves used (and ``sigma`` sampled as a logit), ``tau`` is
-        about 10-18 steps.
+        about 10-18 steps: a chain shorter than that is extended (`max_steps`).
     n_burn : int, default 100
         Burn-in steps, discarded.
     max_steps : int, optional
@@ -660,7 +660,7 @@ class EndpointEstimator:
     def __init__(
         self,
         n_walkers: int = 32,
-        n_steps: int = 1000,
+        n_steps: int = 600,
         n_burn: int = 100,
         max_steps: int | None = None,
         dwell: bool = False,
