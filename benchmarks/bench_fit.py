@@ -74,17 +74,28 @@ def wrap(mod, name, key):
     def g(*a, **k):
         t0 = time.process_time(); r = f(*a, **k); t[key] = time.process_time() - t0; return r
     setattr(mod, name, g)
-wrap(F, "_map", "read_angles_stats"); wrap(M, "estimate_limits", "limits")
+wrap(F, "_map", "read_angles_stats")
+angles_seen = []
+est = M.estimate_limits
+def timed_limits(V, *a, **k):
+    angles_seen.append(V); t0 = time.process_time(); r = est(V, *a, **k)
+    t["limits"] = time.process_time() - t0; return r
+M.estimate_limits = timed_limits
 t0 = time.process_time()
 with warnings.catch_warnings(record=True) as caught:
     warnings.simplefilter("always")
     m = F.fit_takes([sys.argv[1]]).model
 t["reduce_total"] = time.process_time() - t0 - t["read_angles_stats"]
 t["densities"] = t["reduce_total"] - t["limits"]
-L = m.limits
-print(json.dumps({"stages": t, "lower": L.lower.tolist(), "upper": L.upper.tolist(),
-    "lower_interval": L.lower_interval.tolist(), "upper_interval": L.upper_interval.tolist(),
-    "converged": L.converged.tolist(), "names": list(L.names),
+def limits(L):
+    return {"lower": L.lower.tolist(), "upper": L.upper.tolist(), "names": list(L.names),
+            "lower_interval": L.lower_interval.tolist(),
+            "upper_interval": L.upper_interval.tolist(), "converged": L.converged.tolist()}
+# the old defaults' data: a seeded subset of 3000 samples (same subset for the same seed)
+with warnings.catch_warnings():
+    warnings.simplefilter("ignore")
+    sub = M.estimate_limits(angles_seen[0], max_samples=3000, random_state=0)
+print(json.dumps({"stages": t, **limits(m.limits), "subset_3000": limits(sub),
     "bandwidths": {j: [d.bandwidth_, d.twist_bandwidth_] for j, d in m.densities_.items()},
     "warnings": [str(w.message)[:200] for w in caught]}))
 """
@@ -134,15 +145,28 @@ def summarise(res: dict, old: dict) -> None:
     for label, st in res["stages"].items():
         if label not in old:
             continue
+        # like with like: the old code on the same data as the new default (all samples),
+        # and the new code on the old defaults' data (the seeded 3000-sample subset)
+        pairs = [("subset of 3000 samples", st["subset_3000"], old[label])]
+        if "all_samples" in old[label]:
+            pairs.insert(0, ("all samples", st, old[label]["all_samples"]))
+        for what, a, b in pairs:
+            rows = compare_limits(a, b)
+            inside = sum(r[-1] for r in rows)
+            n_in, n_all = n_in + inside, n_all + len(rows)
+            print(f"limits on {label}, {what}: {inside}/{len(rows)} new medians inside the old "
+                  "95% intervals")  # fmt: skip
+            for name, side, v, lo, hi, ok in rows:
+                if not ok:
+                    print(f"  outside: {name} {side} {v:.2f} deg, old [{lo:.2f}, {hi:.2f}]")
+        # for information (not a target: different data): the new default against the old's
         rows = compare_limits(st, old[label])
-        inside = sum(r[-1] for r in rows)
-        n_in, n_all = n_in + inside, n_all + len(rows)
-        print(f"limits on {label}: {inside}/{len(rows)} new medians inside the old 95% intervals"
-              f"; bandwidths (kappa, nu) now {st['bandwidths']}, before "
+        print(f"limits on {label}, new default (all samples) against the old default (subset):"
+              f" {sum(r[-1] for r in rows)}/{len(rows)} inside"
+              + "".join(f"; outside: {r[0]} {r[1]} {r[2]:.2f} deg, old [{r[3]:.2f}, {r[4]:.2f}]"
+                        for r in rows if not r[-1]))  # fmt: skip
+        print(f"bandwidths on {label} (kappa, nu) now {st['bandwidths']}, before "
               f"{old[label].get('bandwidths')}")  # fmt: skip
-        for name, side, v, lo, hi, ok in rows:
-            if not ok:
-                print(f"  outside: {name} {side} {v:.2f} deg, old interval [{lo:.2f}, {hi:.2f}]")
     frac = n_in / max(n_all, 1)
     targets["limits inside the old 95% intervals (fraction)"] = (frac, n_in == n_all)
     for name, (v, ok) in targets.items():
