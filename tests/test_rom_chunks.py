@@ -10,9 +10,9 @@ import romkit.rom.dataset as dataset
 import romkit.rom.takes as takes
 import romkit.skeleton.chunks as chunks
 from romkit.io.bvh import read_bvh
+from romkit.io.kinematics import forward_kinematics
 from romkit.rom.dataset import samples_from_motion
 from romkit.skeleton.chunks import pose_chunks
-from romkit.skeleton.kinematics import forward_kinematics
 
 
 def test_pose_chunks_cover_the_take_with_its_fk():

@@ -12,8 +12,8 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 
-from romkit.skeleton.kinematics import Pose, forward_kinematics
-from romkit.skeleton.motion import Motion
+from romkit.io.kinematics import Pose, forward_kinematics
+from romkit.io.motion import Motion
 
 __all__ = ["FRAME_CHUNK", "pose_chunks"]
 
