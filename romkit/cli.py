@@ -221,7 +221,9 @@ def build_parser() -> argparse.ArgumentParser:
             "pooled) and/or skeleton joint names (local rotations); default the three roles"
         ),
     )
-    fit.add_argument("--jobs", type=positive_int, default=1, metavar="N", help="processes (1)")
+    fit.add_argument(
+        "--jobs", type=positive_int, default=1, metavar="N", help="worker processes (1)"
+    )
     fit.add_argument(
         "--scheduler",
         metavar="ADDRESS",
