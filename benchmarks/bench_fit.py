@@ -7,7 +7,9 @@ peak memory of that process from ``os.wait4``. The baseline is ``romkit info`` o
 take, measured in the same run. The take (``cmu/01_01.bvh``) is tiled at the text level
 into temporary BVH files of 4x and 16x its frames (its inserted T-pose frame 0 once, then
 frames 1.. repeated) and, with ``--big-frames``, of about that many frames. ``--jobs 2``
-is timed against ``--jobs 1`` on the take (wall time). Per-stage CPU figures (read + angles
+is timed against ``--jobs 1`` on the take (wall time). The peak RSS of the ~1e6-frame
+fit (``--big-frames``) has the target 2 GB. Commands run with bytecode caching on
+(`benchmarks/_env.py`), as an installed romkit does. Per-stage CPU figures (read + angles
 + statistics, densities with their bandwidth choice, limits) come from one in-process
 `fit_takes` per take, whose limits are compared with those recorded before the fast fit
 (`benchmarks/fit_baseline.json`, written by the code of commit 9df02c2 with its defaults).
@@ -25,6 +27,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from _env import command_env
 
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parent
@@ -52,7 +55,8 @@ def tiled_bvh(src: Path, factor: float, out: Path) -> int:
 def run(argv: list[str]) -> dict:
     """One command in a fresh process: CPU s, wall s, peak RSS MB, exit status."""
     t0 = time.perf_counter()
-    p = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, cwd=REPO)
+    p = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, cwd=REPO,
+                         env=command_env())  # fmt: skip
     _, status, ru = os.wait4(p.pid, 0)
     wall = time.perf_counter() - t0
     err = p.stderr.read().decode(errors="replace")[-500:] if p.stderr else ""
@@ -70,17 +74,28 @@ def wrap(mod, name, key):
     def g(*a, **k):
         t0 = time.process_time(); r = f(*a, **k); t[key] = time.process_time() - t0; return r
     setattr(mod, name, g)
-wrap(F, "_map", "read_angles_stats"); wrap(M, "estimate_limits", "limits")
+wrap(F, "_map", "read_angles_stats")
+angles_seen = []
+est = M.estimate_limits
+def timed_limits(V, *a, **k):
+    angles_seen.append(V); t0 = time.process_time(); r = est(V, *a, **k)
+    t["limits"] = time.process_time() - t0; return r
+M.estimate_limits = timed_limits
 t0 = time.process_time()
 with warnings.catch_warnings(record=True) as caught:
     warnings.simplefilter("always")
     m = F.fit_takes([sys.argv[1]]).model
 t["reduce_total"] = time.process_time() - t0 - t["read_angles_stats"]
 t["densities"] = t["reduce_total"] - t["limits"]
-L = m.limits
-print(json.dumps({"stages": t, "lower": L.lower.tolist(), "upper": L.upper.tolist(),
-    "lower_interval": L.lower_interval.tolist(), "upper_interval": L.upper_interval.tolist(),
-    "converged": L.converged.tolist(), "names": list(L.names),
+def limits(L):
+    return {"lower": L.lower.tolist(), "upper": L.upper.tolist(), "names": list(L.names),
+            "lower_interval": L.lower_interval.tolist(),
+            "upper_interval": L.upper_interval.tolist(), "converged": L.converged.tolist()}
+# the old defaults' data: a seeded subset of 3000 samples (same subset for the same seed)
+with warnings.catch_warnings():
+    warnings.simplefilter("ignore")
+    sub = M.estimate_limits(angles_seen[0], max_samples=3000, random_state=0)
+print(json.dumps({"stages": t, **limits(m.limits), "subset_3000": limits(sub),
     "bandwidths": {j: [d.bandwidth_, d.twist_bandwidth_] for j, d in m.densities_.items()},
     "warnings": [str(w.message)[:200] for w in caught]}))
 """
@@ -120,21 +135,38 @@ def summarise(res: dict, old: dict) -> None:
     if "fit 16x" in c:
         r16 = c["fit 16x"]["cpu_s"] / c["fit 1x"]["cpu_s"]
         targets["fit 16x <= 3x fit 1x (CPU)"] = (r16, r16 <= 3.0)
+    big = [k for k in c if k.endswith(" frames")]
+    for k in big:
+        mb = c[k]["peak_mb"]
+        targets[f"{k}: peak RSS <= 2048 MB"] = (mb, mb <= 2048.0 and c[k]["rc"] == 0)
     rj = c["fit 1x --jobs 2"]["wall_s"] / c["fit 1x"]["wall_s"]
     targets["--jobs 2 faster than --jobs 1 (wall ratio)"] = (rj, rj < 1.0)
     n_in = n_all = 0
     for label, st in res["stages"].items():
         if label not in old:
             continue
+        # like with like: the old code on the same data as the new default (all samples),
+        # and the new code on the old defaults' data (the seeded 3000-sample subset)
+        pairs = [("subset of 3000 samples", st["subset_3000"], old[label])]
+        if "all_samples" in old[label]:
+            pairs.insert(0, ("all samples", st, old[label]["all_samples"]))
+        for what, a, b in pairs:
+            rows = compare_limits(a, b)
+            inside = sum(r[-1] for r in rows)
+            n_in, n_all = n_in + inside, n_all + len(rows)
+            print(f"limits on {label}, {what}: {inside}/{len(rows)} new medians inside the old "
+                  "95% intervals")  # fmt: skip
+            for name, side, v, lo, hi, ok in rows:
+                if not ok:
+                    print(f"  outside: {name} {side} {v:.2f} deg, old [{lo:.2f}, {hi:.2f}]")
+        # for information (not a target: different data): the new default against the old's
         rows = compare_limits(st, old[label])
-        inside = sum(r[-1] for r in rows)
-        n_in, n_all = n_in + inside, n_all + len(rows)
-        print(f"limits on {label}: {inside}/{len(rows)} new medians inside the old 95% intervals"
-              f"; bandwidths (kappa, nu) now {st['bandwidths']}, before "
+        print(f"limits on {label}, new default (all samples) against the old default (subset):"
+              f" {sum(r[-1] for r in rows)}/{len(rows)} inside"
+              + "".join(f"; outside: {r[0]} {r[1]} {r[2]:.2f} deg, old [{r[3]:.2f}, {r[4]:.2f}]"
+                        for r in rows if not r[-1]))  # fmt: skip
+        print(f"bandwidths on {label} (kappa, nu) now {st['bandwidths']}, before "
               f"{old[label].get('bandwidths')}")  # fmt: skip
-        for name, side, v, lo, hi, ok in rows:
-            if not ok:
-                print(f"  outside: {name} {side} {v:.2f} deg, old interval [{lo:.2f}, {hi:.2f}]")
     frac = n_in / max(n_all, 1)
     targets["limits inside the old 95% intervals (fraction)"] = (frac, n_in == n_all)
     for name, (v, ok) in targets.items():
@@ -171,6 +203,10 @@ def main() -> None:
             label = f"fit {k:g}x" if k != "big" else f"fit {args.big_frames:.0e} frames"
             cmds[label] = [romkit, "fit", str(f), "-o", str(tmp / "m.npz"), "--quiet"]
         cmds["fit 1x --jobs 2"] = [*cmds["fit 1x"], "--jobs", "2"]
+        # fill the bytecode cache (benchmarks/_env.py) before anything is timed
+        warm = "import romkit.cli, romkit.rom.fitting, romkit.rom.report, romkit.io.reader"
+        subprocess.run([sys.executable, "-c", warm], env=command_env(), cwd=REPO, check=True)
+        run(cmds["info"])
         order = ["info", "fit 1x", "fit 1x --jobs 2"] + [c for c in cmds if c not in
                  ("info", "fit 1x", "fit 1x --jobs 2")]  # fmt: skip
         print(f"{'command (' + args.take + ')':34s} {'CPU s':>8s} {'wall s':>8s} "

@@ -25,6 +25,7 @@ from romkit.cli_commands import (
     _cmd_plot_take,
     _cmd_score,
     _cmd_synth,
+    positive_int,
 )
 from romkit.cli_logging import configure_logging
 
@@ -227,7 +228,9 @@ def build_parser() -> argparse.ArgumentParser:
             "pooled) and/or skeleton joint names (local rotations); default the three roles"
         ),
     )
-    fit.add_argument("--jobs", type=int, default=1, metavar="N", help="worker processes (1)")
+    fit.add_argument(
+        "--jobs", type=positive_int, default=1, metavar="N", help="worker processes (1)"
+    )
     fit.add_argument(
         "--scheduler",
         metavar="ADDRESS",

@@ -15,6 +15,18 @@ import warnings
 
 __all__ = ["EXIT_DATA_ERROR", "EXIT_INTERRUPTED", "EXIT_NO_GRASP", "EXIT_OK", "EXIT_USAGE"]
 
+
+def positive_int(text: str) -> int:
+    """An integer >= 1, for argparse's ``type=``: anything else is a usage error (exit 2)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {value}")
+    return value
+
+
 #: Exit statuses of every command (listed in `romkit --help` and docs/cli.md).
 EXIT_OK = 0
 EXIT_DATA_ERROR = 1
@@ -200,8 +212,6 @@ def _cmd_fit(args: argparse.Namespace) -> int:
     caught: list = []
     client = None
     try:
-        if args.jobs < 1:
-            raise ValueError(f"--jobs: expected at least 1, got {args.jobs}")
         executor = None
         if args.scheduler:
             from romkit.rom.fitting import dask_executor

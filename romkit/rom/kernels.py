@@ -22,6 +22,7 @@ from romkit.rom.kernels_cv import (
     heldout_scores,
     subsample_index,
 )
+from romkit.rom.norms import log_vm_norm, log_vmf_norm
 
 __all__ = [
     "MeanScoreMixin",
@@ -39,22 +40,6 @@ __all__ = [
     "vm_kappa_estimate",
     "vmf_kappa_estimate",
 ]
-
-LOG_2PI = float(np.log(2.0 * np.pi))
-LOG_4PI = float(np.log(4.0 * np.pi))
-
-
-def log_vmf_norm(kappa) -> np.ndarray:
-    """Log normaliser of the vMF density on S^2, stable for every ``kappa >= 0``."""
-    k = np.asarray(kappa, dtype=float)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        out = np.log(k) - LOG_2PI - np.log(-np.expm1(-2.0 * k))
-    return np.where(k > 0, out, -LOG_4PI)
-
-
-def log_vm_norm(nu) -> np.ndarray:
-    """Log normaliser of the von Mises kernel written as ``exp(nu (cos t - 1))``."""
-    return -LOG_2PI - np.log(i0e(np.asarray(nu, dtype=float)))
 
 
 def check_weights(sample_weight, n: int) -> np.ndarray:
