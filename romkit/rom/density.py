@@ -362,7 +362,13 @@ class SwingTwistDensity(MeanScoreMixin, BaseEstimator):
         return self.table_evaluator().score_swing_twist(d, tau)
 
     def table_evaluator(self) -> SwingTwistTable:
-        """The fitted table as a light `SwingTwistTable` (what `score_samples` evaluates)."""
+        """The fitted table as a light `SwingTwistTable` (what `score_samples` evaluates).
+
+        Returns
+        -------
+        SwingTwistTable
+            The table, grid and frame of this density; it evaluates with numpy only.
+        """
         self._check_fitted()
         return SwingTwistTable(self.table_, self.grid_, self.frame_, float(self.singular_tol))
 
