@@ -51,11 +51,8 @@ MOVED_NAME_HOMES = ("romkit.grasp", "romkit.arm.take")
 #: Largest module, lines.
 MAX_LINES = 400
 #: Modules still over `MAX_LINES`, with their size when listed: this list may only
-#: shrink (a module on it may not grow). `rom.density` is one estimator class, split
-#: after issue 12's changes to its evaluation land.
-OVER_LIMIT: dict[str, int] = {
-    "romkit.rom.density": 525,
-}
+#: shrink (a module on it may not grow). Empty: every module is within the limit.
+OVER_LIMIT: dict[str, int] = {}
 
 
 def module_name(path: Path, root: Path = PACKAGE) -> str:

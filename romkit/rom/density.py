@@ -16,45 +16,26 @@ from __future__ import annotations
 
 import numpy as np
 from sklearn.base import BaseEstimator
-from sklearn.utils.validation import check_array, check_is_fitted
+from sklearn.utils.validation import check_is_fitted
 
-from romkit.rom.grid import (
-    SwingTwistGrid,
-    SwingTwistStats,
-    bone_frame,
-    smooth_table,
-)
+from romkit.rom.density_bandwidth import select_bandwidths
+from romkit.rom.density_sample import sample_density
+from romkit.rom.density_state import density_from_state, state_of_density
+from romkit.rom.grid import SwingTwistGrid, SwingTwistStats, bone_frame, smooth_table
 from romkit.rom.kernels import (
-    CV_FACTORS,
     MeanScoreMixin,
     check_n_features,
+    check_quat_rows,
     check_weights,
-    fold_labels,
-    heldout_scores,
     log_vm_norm,
     log_vmf_norm,
     logsumexp_dot,
-    rot_kappa_circle,
-    rot_kappa_sphere,
-    vm_kappa_estimate,
-    vmf_kappa_estimate,
 )
-from romkit.rom.sphere import check_unit_vectors, rotate_z_to, select_kappa_sphere
-from romkit.rom.swing_twist import quat_from_swing_twist, swing_twist_from_quat
+from romkit.rom.sphere import check_unit_vectors
+from romkit.rom.swing_twist import swing_twist_from_quat
 from romkit.rom.table import SwingTwistTable
 
 __all__ = ["SwingTwistDensity"]
-
-
-def _check_quat(q, fitting: bool = False, estimator=None) -> np.ndarray:
-    """Quaternions (n, 4); when `fitting`, at least one and all finite (`check_array`)."""
-    if fitting:
-        q = check_array(q, dtype=float, ensure_2d=False, allow_nd=True, estimator=estimator)
-    else:  # evaluation: NaN rows give NaN (no finiteness pass over millions of frames)
-        q = np.asarray(q, dtype=float)
-    if q.ndim != 2 or q.shape[1] != 4:
-        raise ValueError(f"Expected `X` to have shape (n, 4), got {q.shape}")
-    return q
 
 
 class SwingTwistDensity(MeanScoreMixin, BaseEstimator):
@@ -138,7 +119,7 @@ class SwingTwistDensity(MeanScoreMixin, BaseEstimator):
         SwingTwistStats
             Additive statistics for `fit_stats`.
         """
-        q = _check_quat(X, fitting=True, estimator=self)
+        q = check_quat_rows(X, fitting=True, estimator=self)
         d, tau, sing = self._bone(q)
         return self._stats(d, tau, check_weights(sample_weight, q.shape[0]), sing)
 
@@ -252,43 +233,11 @@ class SwingTwistDensity(MeanScoreMixin, BaseEstimator):
         """
         if stats.total_weight <= 0:
             raise ValueError("Expected statistics of at least one non-singular sample")
-        d, tau, w = stats.keep_dir, stats.keep_tau, stats.keep_w
-        m = d.shape[0]
-        self.cv_bandwidths_ = self.cv_scores_ = np.empty(0)
-        self.cv_twist_bandwidths_ = self.cv_twist_scores_ = np.empty(0)
-        rot_k = rot_kappa_sphere(vmf_kappa_estimate(d, w), m)
-        # Too few samples for the folds: the rule of thumb, as for "rot".
-        cv_ok = m >= 4 and not (isinstance(self.cv, int) and m < self.cv)
-        if self.bandwidth == "cv" and cv_ok:
-            grid = rot_k * CV_FACTORS
-            kappa, scores = select_kappa_sphere(d, w, self.cv, grid)
-            self.cv_bandwidths_, self.cv_scores_ = grid, scores
-        elif isinstance(self.bandwidth, str):
-            if self.bandwidth not in ("cv", "rot"):
-                raise ValueError(
-                    f"Expected `bandwidth` 'cv', 'rot' or a float, got {self.bandwidth!r}"
-                )
-            kappa = rot_k
-        else:
-            kappa = float(self.bandwidth)
-        rot_n = rot_kappa_circle(vm_kappa_estimate(tau, w), m)
-        if self.twist_bandwidth == "cv" and cv_ok:
-            grid = rot_n * CV_FACTORS
-            ks = kappa * np.minimum(d @ d.T - 1.0, 0.0)
-            ct = np.cos(tau[:, None] - tau[None, :]) - 1.0
-            scores = heldout_scores(ct, w, fold_labels(m, self.cv), grid, log_vm_norm, ks,
-                                    float(log_vmf_norm(kappa)))  # fmt: skip
-            nu = float(grid[int(np.nanargmax(scores))])
-            self.cv_twist_bandwidths_, self.cv_twist_scores_ = grid, scores
-        elif isinstance(self.twist_bandwidth, str):
-            if self.twist_bandwidth not in ("cv", "rot"):
-                got = self.twist_bandwidth
-                raise ValueError(f"Expected `twist_bandwidth` 'cv', 'rot' or a float, got {got!r}")
-            nu = rot_n
-        else:
-            nu = float(self.twist_bandwidth)
-        if not (kappa > 0 and nu > 0):
-            raise ValueError(f"Expected positive bandwidths, got kappa={kappa}, nu={nu}")
+        chosen = select_bandwidths(stats, self.bandwidth, self.twist_bandwidth, self.cv)
+        kappa, nu = chosen.kappa, chosen.nu
+        self.cv_bandwidths_, self.cv_scores_ = chosen.cv_bandwidths, chosen.cv_scores
+        self.cv_twist_bandwidths_ = chosen.cv_twist_bandwidths
+        self.cv_twist_scores_ = chosen.cv_twist_scores
         # A kernel narrower than a table cell means nothing for the table (and makes
         # the density spiky): cap the concentrations at one cell's spread.
         d_theta, _, d_tau = stats.grid.spacing
@@ -329,7 +278,7 @@ class SwingTwistDensity(MeanScoreMixin, BaseEstimator):
         """
         self._check_fitted()
         check_n_features(self, X)
-        q = _check_quat(X)
+        q = check_quat_rows(X)
         if exact:
             d, tau, sing = self._bone(q)
             return self._exact(d, tau, sing)
@@ -406,32 +355,7 @@ class SwingTwistDensity(MeanScoreMixin, BaseEstimator):
             Quaternions, scalar-last.
         """
         self._check_fitted()
-        rng = np.random.default_rng(random_state)
-        g = self.grid_
-        th, ph, ta = g.centres()
-        dt, dp, du = g.spacing
-        if self.stats_ is None:
-            lt = self.table_[1:-1, :-1, :-1].astype(float)
-            p = (np.exp(lt - lt.max()) * np.sin(th)[:, None, None]).reshape(-1)
-            i, j, k = np.unravel_index(rng.choice(p.shape[0], size=n_samples, p=p / p.sum()),
-                                       g.shape)  # fmt: skip
-            z = rng.uniform(np.cos(th[i] + dt / 2), np.cos(th[i] - dt / 2))
-            phi = ph[j] + rng.uniform(-dp / 2, dp / 2, n_samples)
-            r = np.sqrt(1.0 - z * z)
-            d = np.stack([r * np.cos(phi), r * np.sin(phi), z], axis=1) @ self.frame_
-            tau = ta[k] + rng.uniform(-du / 2, du / 2, n_samples)
-            return quat_from_swing_twist(d, tau, self.frame_[2])
-        p = self.stats_.counts.reshape(-1)
-        i, j, k = np.unravel_index(rng.choice(p.shape[0], size=n_samples, p=p / p.sum()),
-                                   g.shape)  # fmt: skip
-        mu = np.stack([np.sin(th[i]) * np.cos(ph[j]), np.sin(th[i]) * np.sin(ph[j]),
-                       np.cos(th[i])], axis=1)  # fmt: skip
-        from scipy.stats import vonmises_fisher  # sampling only: scipy.stats is slow to import
-
-        z = vonmises_fisher([0.0, 0.0, 1.0], self.bandwidth_).rvs(n_samples, random_state=rng)
-        d = rotate_z_to(np.reshape(z, (n_samples, 3)), mu) @ self.frame_
-        tau = ta[k] + rng.vonmises(0.0, self.twist_bandwidth_, n_samples)
-        return quat_from_swing_twist(d, tau, self.frame_[2])
+        return sample_density(self, n_samples, random_state)
 
     # ---- persistence --------------------------------------------------------------------
     def get_state(self, include_stats: bool = False) -> dict:
@@ -453,22 +377,7 @@ class SwingTwistDensity(MeanScoreMixin, BaseEstimator):
             The state, for `from_state`.
         """
         self._check_fitted()
-        g = self.grid_
-        params = {
-            "kind": "SwingTwistDensity", "axis": [float(a) for a in self.frame_[2]],
-            "bandwidth": self.bandwidth, "twist_bandwidth": self.twist_bandwidth,
-            "cv": self.cv, "cv_max_samples": self.cv_max_samples,
-            "grid": [g.n_theta, g.n_phi, g.n_tau], "singular_tol": self.singular_tol,
-            "bandwidth_": self.bandwidth_, "twist_bandwidth_": self.twist_bandwidth_,
-            "n_frames_": self.n_frames_, "n_singular_": self.n_singular_,
-        }  # fmt: skip
-        out = {"params": params, "table": self.table_, "frame": self.frame_,
-               "cv_bandwidths": self.cv_bandwidths_, "cv_scores": self.cv_scores_,
-               "cv_twist_bandwidths": self.cv_twist_bandwidths_,
-               "cv_twist_scores": self.cv_twist_scores_}  # fmt: skip
-        if include_stats and self.stats_ is not None:
-            out.update({f"stats.{k}": np.asarray(v) for k, v in self.stats_.get_state().items()})
-        return out
+        return state_of_density(self, include_stats)
 
     @classmethod
     def from_state(cls, state: dict) -> SwingTwistDensity:
@@ -484,23 +393,4 @@ class SwingTwistDensity(MeanScoreMixin, BaseEstimator):
         SwingTwistDensity
             The fitted density (exact evaluation unavailable: no raw samples).
         """
-        p = state["params"]
-        if p.get("kind") != "SwingTwistDensity":
-            raise ValueError(f"Expected a SwingTwistDensity state, got kind {p.get('kind')!r}")
-        self = cls(axis=p["axis"], bandwidth=p["bandwidth"], twist_bandwidth=p["twist_bandwidth"],
-                   cv=p["cv"], cv_max_samples=p["cv_max_samples"], grid=tuple(p["grid"]),
-                   keep_samples=False, singular_tol=p["singular_tol"])  # fmt: skip
-        tab = SwingTwistTable.from_state(state)  # checks the table's shape
-        self.grid_, self.table_, self.frame_ = tab.grid, tab.table, tab.frame
-        self.bandwidth_, self.twist_bandwidth_ = (
-            float(p["bandwidth_"]),
-            float(p["twist_bandwidth_"]),
-        )
-        self.n_frames_, self.n_singular_ = int(p["n_frames_"]), int(p["n_singular_"])
-        for k in ("cv_bandwidths", "cv_scores", "cv_twist_bandwidths", "cv_twist_scores"):
-            setattr(self, k + "_", np.asarray(state[k], dtype=float))
-        sub = {k[6:]: v for k, v in state.items() if k.startswith("stats.")}
-        self.stats_ = SwingTwistStats.from_state(sub) if sub else None
-        self.samples_ = None
-        self.n_features_in_ = 4
-        return self
+        return density_from_state(cls, state)

@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.special import i0e, ive
 from sklearn.base import BaseEstimator, DensityMixin
-from sklearn.utils.validation import check_is_fitted
+from sklearn.utils.validation import check_array, check_is_fitted
 
 from romkit.rom.kernels_cv import (
     fold_labels,
@@ -27,6 +27,7 @@ from romkit.rom.norms import log_vm_norm, log_vmf_norm
 __all__ = [
     "MeanScoreMixin",
     "check_n_features",
+    "check_quat_rows",
     "check_weights",
     "fold_labels",
     "heldout_loglik",
@@ -52,6 +53,37 @@ def check_weights(sample_weight, n: int) -> np.ndarray:
     if not np.all(np.isfinite(w)) or np.any(w < 0) or not np.any(w > 0):
         raise ValueError("Expected `sample_weight` finite, non-negative and not all zero")
     return w
+
+
+def check_quat_rows(q, fitting: bool = False, estimator=None) -> np.ndarray:
+    """Quaternions as rows; when `fitting`, at least one and all finite (`check_array`).
+
+    Parameters
+    ----------
+    q : array-like, shape (n, 4)
+        Scalar-last quaternions.
+    fitting : bool
+        Check as scikit-learn checks training data; otherwise only the shape (NaN rows
+        then evaluate to NaN: no finiteness pass over millions of frames).
+    estimator : object, optional
+        Named in scikit-learn's messages.
+
+    Returns
+    -------
+    ndarray, shape (n, 4)
+
+    Raises
+    ------
+    ValueError
+        "Expected `X` to have shape (n, 4), got ..." for any other shape.
+    """
+    if fitting:
+        q = check_array(q, dtype=float, ensure_2d=False, allow_nd=True, estimator=estimator)
+    else:
+        q = np.asarray(q, dtype=float)
+    if q.ndim != 2 or q.shape[1] != 4:
+        raise ValueError(f"Expected `X` to have shape (n, 4), got {q.shape}")
+    return q
 
 
 def check_n_features(estimator, X) -> None:
