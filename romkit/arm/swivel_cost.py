@@ -142,7 +142,7 @@ def resolve_limits(choice: str, model) -> JointLimits:
             "Expected a ROM model with a learnt feasibility box for `limits: learnt` "
             "(fit one with `romkit fit` on takes), got none"
         )
-    if choice == "learnt" or (choice == "auto" and learnt is not None):
+    if learnt is not None and choice in ("learnt", "auto"):
         return learnt
     if choice == "physical":
         return physical_limits()

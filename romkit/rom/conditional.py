@@ -198,10 +198,11 @@ class SwivelDensity:
         X, y = X[ok], y[ok]
         g = np.zeros(X.shape[0], int) if groups is None else np.asarray(groups)[ok]
         rng = np.random.default_rng(self.random_state)
-        self.cv_scores_ = None
-        chosen = [self.bandwidth, self.rotation_concentration, self.kappa]
-        if any(isinstance(c, str) for c in chosen):
-            for c in chosen:
+        self.cv_scores_: np.ndarray | None = None
+        given: list[str | float] = [self.bandwidth, self.rotation_concentration, self.kappa]
+        chosen: Any = given
+        if any(isinstance(c, str) for c in given):
+            for c in given:
                 if isinstance(c, str) and c != "cv":
                     raise ValueError(f'Expected a bandwidth "cv" or a float, got {c!r}')
             chosen = self._select(X, y, g, rng)
@@ -249,8 +250,8 @@ class SwivelDensity:
         if count == 0:
             raise ValueError("Expected held-out frames for the bandwidth selection, got none")
         self.cv_scores_ = total / count
-        a, b, c = np.unravel_index(int(np.argmax(total)), total.shape)
-        return grids[0][a], grids[1][b], grids[2][c]
+        best = np.unravel_index(int(np.argmax(total)), total.shape)
+        return grids[0][best[0]], grids[1][best[1]], grids[2][best[2]]
 
     # ------------------------------------------------------------------ evaluation
     def _check_fitted(self) -> None:

@@ -203,7 +203,7 @@ def _swivel(p: object) -> dict[str, ArraySpec]:
     for k in ("bandwidth", "rotation_concentration", "kappa"):
         if not (_is_number(p.get(k)) and p[k] > 0):
             _fail(f"swivel.{k}", "a positive finite number", p.get(k))
-    n = p.get("n_samples")
+    n: Any = p.get("n_samples")  # a decoded JSON value, checked here
     if not (_is_int(n) and 1 <= n <= MAX_SWIVEL_SAMPLES):
         _fail("swivel.n_samples", f"an integer from 1 to {MAX_SWIVEL_SAMPLES}", n)
     return {
@@ -245,15 +245,15 @@ def array_specs(header: dict[str, Any]) -> dict[str, ArraySpec]:
         specs.update(_swivel(header["swivel"]))
     if "feasible" in header:
         f = header["feasible"]
-        names = f.get("names") if isinstance(f, dict) else None
-        ok = isinstance(names, list) and names and len(names) <= MAX_LIMIT_DOFS
-        ok = ok and all(isinstance(n, str) and n for n in names) and len(set(names)) == len(names)
-        if not ok:
-            _fail("feasible.names", f"1 to {MAX_LIMIT_DOFS} distinct angle names", names)
+        fnames: Any = f.get("names") if isinstance(f, dict) else None  # checked below
+        ok = isinstance(fnames, list) and 1 <= len(fnames) <= MAX_LIMIT_DOFS
+        ok = ok and all(isinstance(n, str) and n for n in fnames)
+        if not (ok and len(set(fnames)) == len(fnames)):
+            _fail("feasible.names", f"1 to {MAX_LIMIT_DOFS} distinct angle names", fnames)
         if not isinstance(f.get("source", ""), str):
             _fail("feasible.source", "a string", f.get("source"))
         for k in ("lower", "upper"):
-            specs[f"feasible/{k}"] = ArraySpec("f", (len(names),), "finite")
+            specs[f"feasible/{k}"] = ArraySpec("f", (len(fnames),), "finite")
     if "limits" not in header:
         return specs
     meta = header["limits"]
