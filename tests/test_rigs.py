@@ -238,7 +238,7 @@ def test_score_fit_and_plot_work_on_every_arm_file(tmp_path, capsys):
     for f in files:
         assert main(["score", f, "--no-density"]) == 0, f
     model = tmp_path / "all.npz"
-    assert main(["fit", *files, "-o", str(model), "--no-limits", "--quiet"]) == 0
+    assert main(["fit", *files, "-o", str(model), "--no-limits", "--quiet", "--jobs", "2"]) == 0
     out = capsys.readouterr().out
     assert "no left arm used" not in out and "no right arm used" not in out
     for k, f in enumerate(files[1::3]):  # the pictures are slow: every third file

@@ -14,7 +14,7 @@ from romkit.rom import RomModel
 def test_fit_writes_a_model_and_reports_it(tmp_path, capsys):
     out = tmp_path / "rom.npz"
     argv = ["fit", str(SAMPLES / "synth_arm_c.bvh"), "-o", str(out), "--side", "right",
-            "--limit-samples", "400", "--quiet"]  # fmt: skip
+            "--limit-samples", "400", "--quiet", "--jobs", "2"]  # fmt: skip
     assert main(argv) == 0
     text = capsys.readouterr().out
     assert "ROM model from 1 take(s), 1600 arm samples" in text

@@ -102,7 +102,7 @@ def test_bad_model_files_are_clear_errors(small_fit, tmp_path):
 def test_shipped_default_model_is_the_fit_of_the_sample_takes():
     shipped = RomModel.default()
     assert [t["path"] for t in shipped.provenance["takes"]] == list(DEFAULT_TAKES)
-    refit = fit_default_model(REPO).model
+    refit = fit_default_model(REPO, jobs=2).model  # 2 workers: the model is the same
     rng = np.random.default_rng(1)
     v = rng.uniform([-0.5, 0.0, -0.5, 0.0, -1.0, -0.8, -0.5], [2.5, 2.0, 1.0, 2.4, 1.0, 1.2, 0.3],
                     (300, 7))  # fmt: skip

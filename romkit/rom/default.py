@@ -31,7 +31,7 @@ DEFAULT_TAKES = (
 )
 
 
-def fit_default_model(root: str | Path | None = None) -> FitResult:
+def fit_default_model(root: str | Path | None = None, *, jobs: int = 1) -> FitResult:
     """Fit the default model on the sample takes.
 
     Parameters
@@ -40,6 +40,8 @@ def fit_default_model(root: str | Path | None = None) -> FitResult:
         The repository root holding `DEFAULT_TAKES`; by default the takes are read from
         `romkit.examples.examples_root` (the checkout's ``mocap_samples`` or the wheel's
         packaged copy).
+    jobs : int
+        Worker processes for the fit (`fit_takes`); the model does not depend on it.
 
     Returns
     -------
@@ -57,7 +59,9 @@ def fit_default_model(root: str | Path | None = None) -> FitResult:
     # Only the arms that explore (a one-arm take's other arm idles).
     sides = [tuple(read_truth(p)[1]["sides"]) for p in paths]
     # Longer chains than `romkit fit`'s default, so every angle's chain converges.
-    result = fit_takes(paths, sides_per_take=sides, random_state=0, limit_params={"n_steps": 4000})
+    result = fit_takes(
+        paths, sides_per_take=sides, random_state=0, limit_params={"n_steps": 4000}, jobs=jobs
+    )
     if result.model is None:
         raise ValueError(f"no default take could be fitted from {paths}")
     # Provenance with repository-relative paths, so the file does not depend on where
