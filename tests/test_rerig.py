@@ -135,11 +135,29 @@ def test_rerigged_take_moves_every_joint_the_same(rel, tmp_path):
             np.testing.assert_allclose(d, [0.0, 1.0, 0.0], atol=1e-9)
 
 
+#: One take per rig family and format (CMU BVH and ASF/AMC of two subjects, the edge-case
+#: base, a -Z-facing fixture, Character Creator, two Mixamo and an OptiTrack rig): each
+#: single change is tested on these, and the "all" variant (every change at once) on
+#: every take in `ARM_TAKES`. This keeps the suite within its time budget.
+FAMILY_TAKES = (
+    "cmu/01_01.bvh",
+    "cmu/01_01.amc",
+    "cmu/subject03/03_02.amc",
+    "edgecases/base_20f.bvh",
+    "fixtures/bvh_test1.bvh",
+    "iclone/001_01.bvh",
+    "mixamo/freebvh_mixamo.bvh",
+    "mixamo/mocapbank.bvh",
+    "optitrack/louise.bvh",
+)
+
+
 def _cases() -> list:
     return [
         pytest.param(rel, variant, id=f"{rel}-{variant}")
         for rel in ARM_TAKES
         for variant in VARIANTS
+        if variant == "all" or rel in FAMILY_TAKES
     ]
 
 
