@@ -9,13 +9,13 @@ from collections.abc import Sequence
 from typing import Any, cast
 
 from romkit import __version__
+from romkit.cli_args import _add_force_arg, _add_rig_args, positive_int
 from romkit.cli_commands import (
     EXIT_DATA_ERROR,
     EXIT_INTERRUPTED,
     EXIT_NO_GRASP,
     EXIT_OK,
     EXIT_USAGE,
-    _add_rig_args,
     _cmd_examples,
     _cmd_fit,
     _cmd_grasp,
@@ -25,7 +25,6 @@ from romkit.cli_commands import (
     _cmd_plot_take,
     _cmd_score,
     _cmd_synth,
-    positive_int,
 )
 from romkit.cli_logging import configure_logging
 
@@ -135,7 +134,8 @@ def build_parser() -> argparse.ArgumentParser:
             "Compute, for every frame, the 7 anatomical arm angles (degrees), each "
             "naturalness cost term, the total, and which angles are outside the reference "
             "limits (JARM 1995). Prints the share of frames outside the limits per DOF and "
-            "cost percentiles; with -o writes every frame as CSV."
+            "cost percentiles; with -o writes every frame as CSV (an existing file is kept "
+            "unless --force)."
         ),
     )
     score.add_argument("take", metavar="TAKE", help="a BVH file, or an AMC file beside its ASF")
@@ -143,6 +143,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--side", choices=["left", "right", "both"], default="both", help="which arm (both)"
     )
     score.add_argument("-o", "--output", metavar="CSV", help="write per-frame scores here")
+    _add_force_arg(score, "CSV")
     _add_rig_args(score)
     score.add_argument(
         "--preset",
@@ -212,11 +213,13 @@ def build_parser() -> argparse.ArgumentParser:
             "Fit a ROM model on motion-capture takes: densities of the shoulder, elbow and "
             "wrist rotations (in anatomical frames, both arms pooled) and the learnt limits of "
             "the 7 arm angles. Inserted T-pose frames are dropped with a note. Prints a report "
-            "beside the JARM 1995 reference values and writes the model atomically."
+            "beside the JARM 1995 reference values and writes the model atomically (an "
+            "existing MODEL.npz is kept unless --force; checked before fitting)."
         ),
     )
     fit.add_argument("takes", nargs="+", metavar="TAKE", help="BVH files, or AMC files")
     fit.add_argument("-o", "--output", metavar="MODEL.npz", required=True, help="model file")
+    _add_force_arg(fit, "MODEL.npz")
     fit.add_argument("--side", choices=["left", "right", "both"], default="both")
     fit.add_argument(
         "--joints",
@@ -271,8 +274,9 @@ def build_parser() -> argparse.ArgumentParser:
             "poses around the grasp point, the fingers closed on the object, the swivel angle "
             "of least naturalness cost for each; print every candidate and the winner, and "
             "write result.json and result.bvh (the reach to the grasp, an animation). The "
-            "run's files are one set: all written, with a previous run's ones removed, or "
-            "none (docs/io.md)."
+            "run's files are one set: all written, or none (docs/io.md); an earlier run's "
+            "files are kept unless --force, which replaces the set and removes its stale "
+            "members."
         ),
     )
     grasp.add_argument("scene", metavar="SCENE.yaml", help="the scene file")
@@ -283,6 +287,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="output folder (default: the scene's output.directory)",
     )
     grasp.add_argument("--rom", metavar="MODEL.npz", help="learnt ROM model (overrides the scene)")
+    _add_force_arg(grasp, "an earlier run's files")
     grasp.add_argument("--render", metavar="PNG", help="render the winning posture (pyvista)")
     grasp.add_argument(
         "--plot-cost", metavar="PNG", help="plot the winner's cost along the swivel circle"
@@ -304,6 +309,7 @@ def build_parser() -> argparse.ArgumentParser:
     prom.add_argument("--joint", default="shoulder", help="joint to show (shoulder)")
     prom.add_argument("--volume", action="store_true", help="the swing-twist volume instead")
     prom.add_argument("-o", "--output", required=True, metavar="PNG")
+    _add_force_arg(prom, "PNG")
     prom.set_defaults(func=_cmd_plot_rom)
     plim = psub.add_parser("limits", help="per DOF: data, learnt limits, JARM 1995")
     plim.add_argument("model", metavar="MODEL.npz")
@@ -311,6 +317,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--takes", nargs="+", metavar="TAKE", help="takes to show (default: the model's own)"
     )
     plim.add_argument("-o", "--output", required=True, metavar="PNG")
+    _add_force_arg(plim, "PNG")
     plim.set_defaults(func=_cmd_plot_limits)
     ptake = psub.add_parser("take", help="one frame of a take: skeleton and arm")
     ptake.add_argument("take", metavar="TAKE")
@@ -319,6 +326,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     ptake.add_argument("--side", choices=["left", "right"], default="right")
     ptake.add_argument("-o", "--output", required=True, metavar="PNG")
+    _add_force_arg(ptake, "PNG")
     _add_rig_args(ptake)
     ptake.set_defaults(func=_cmd_plot_take)
 

@@ -13,18 +13,9 @@ import logging
 import sys
 import warnings
 
+from romkit.cli_args import _log_write_error, _outputs_free, _rig
+
 __all__ = ["EXIT_DATA_ERROR", "EXIT_INTERRUPTED", "EXIT_NO_GRASP", "EXIT_OK", "EXIT_USAGE"]
-
-
-def positive_int(text: str) -> int:
-    """An integer >= 1, for argparse's ``type=``: anything else is a usage error (exit 2)."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {value}")
-    return value
 
 
 #: Exit statuses of every command (listed in `romkit --help` and docs/cli.md).
@@ -33,32 +24,6 @@ EXIT_DATA_ERROR = 1
 EXIT_USAGE = 2
 EXIT_NO_GRASP = 3
 EXIT_INTERRUPTED = 130
-
-
-def _add_rig_args(p: argparse.ArgumentParser) -> None:
-    p.add_argument(
-        "--rig",
-        metavar="FILE",
-        help="rig mapping file (YAML: joints per arm role; see docs/rigs.md)",
-    )
-    p.add_argument(
-        "--rest-frame",
-        type=int,
-        metavar="N",
-        help="calibration frame (T/A-pose) for the arm geometry; wins over the rig file's",
-    )
-
-
-def _rig(args: argparse.Namespace):
-    """The rig mapping of --rig / --rest-frame, or None."""
-    import dataclasses
-
-    from romkit.skeleton.rigfile import RigMapping, load_rig
-
-    mapping = load_rig(args.rig) if args.rig else None
-    if args.rest_frame is not None:
-        mapping = dataclasses.replace(mapping or RigMapping(), rest_frame=args.rest_frame)
-    return mapping
 
 
 def _cmd_info(args: argparse.Namespace) -> int:
@@ -109,6 +74,8 @@ def _cmd_score(args: argparse.Namespace) -> int:
     )
     from romkit.io.reader import read_motion
 
+    if not _outputs_free(args.output, force=args.force):
+        return EXIT_DATA_ERROR
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
@@ -127,9 +94,9 @@ def _cmd_score(args: argparse.Namespace) -> int:
             for s in sides
         ]
         if args.output:
-            write_scores_csv(scores, args.output)
+            write_scores_csv(scores, args.output, overwrite=args.force)
     except (OSError, ValueError) as exc:
-        _log.error("%s", exc)
+        _log_write_error(exc)
         return EXIT_DATA_ERROR
     if args.json:
         learnt = model.limits if args.rom and model is not None else None
@@ -189,6 +156,9 @@ def _cmd_fit(args: argparse.Namespace) -> int:
     from romkit.rom.fitting import fit_takes
     from romkit.rom.report import format_model_report
 
+    if not _outputs_free(args.output, force=args.force):
+        _log.error("nothing written")
+        return EXIT_DATA_ERROR
     sides = ("left", "right") if args.side == "both" else (args.side,)
     bar = tqdm(total=len(args.takes), unit="take", disable=args.quiet, file=sys.stderr)
     frames = 0
@@ -231,10 +201,10 @@ def _cmd_fit(args: argparse.Namespace) -> int:
             b.close()
         if result.model is None:
             raise ValueError("no take could be fitted")
-        result.model.save(args.output)
+        result.model.save(args.output, overwrite=args.force)
     except (OSError, MocapParseError, ValueError) as exc:
         bar.close()
-        _log.error("%s", exc)
+        _log_write_error(exc)
         _log.error("nothing written")
         return EXIT_DATA_ERROR
     finally:
@@ -275,9 +245,10 @@ def _cmd_grasp(args: argparse.Namespace) -> int:
             pictures["cost plot"] = (args.plot_cost, _figure("write_grasp_cost_plot"))
         paths = write_results(
             solution, args.output or scene.output.directory, render=render, pictures=pictures,
+            overwrite=args.force,
         )  # fmt: skip
     except (OSError, ValueError) as exc:
-        _log.error("%s", exc)
+        _log_write_error(exc)
         return EXIT_DATA_ERROR
     print(format_solution(solution))
     _wrote(args, *paths.values())
@@ -296,10 +267,12 @@ def _figure(name: str, **kwargs):
 
 
 def _plot(args: argparse.Namespace, make) -> int:
+    if not _outputs_free(args.output, force=args.force):
+        return EXIT_DATA_ERROR
     try:
         path = make()
     except (OSError, ValueError, KeyError) as exc:
-        _log.error("%s", exc)
+        _log_write_error(exc)
         return EXIT_DATA_ERROR
     _wrote(args, path)
     return EXIT_OK
@@ -312,7 +285,11 @@ def _cmd_plot_rom(args: argparse.Namespace) -> int:
     return _plot(
         args,
         lambda: write_rom_render(
-            RomModel.load(args.model), args.joint, args.output, volume=args.volume
+            RomModel.load(args.model),
+            args.joint,
+            args.output,
+            volume=args.volume,
+            overwrite=args.force,
         ),
     )
 
@@ -324,7 +301,11 @@ def _cmd_plot_limits(args: argparse.Namespace) -> int:
     return _plot(
         args,
         lambda: write_limits_plot(
-            RomModel.load(args.model), args.output, args.takes, model_path=args.model
+            RomModel.load(args.model),
+            args.output,
+            args.takes,
+            model_path=args.model,
+            overwrite=args.force,
         ),
     )
 
@@ -337,7 +318,9 @@ def _cmd_plot_take(args: argparse.Namespace) -> int:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             motion = read_motion(args.take)
-        return write_take_render(motion, args.frame, args.output, args.side, rig=_rig(args))
+        return write_take_render(
+            motion, args.frame, args.output, args.side, rig=_rig(args), overwrite=args.force
+        )
 
     return _plot(args, make)
 

@@ -36,6 +36,7 @@ LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
         "cli",
         (
             "romkit.cli",
+            "romkit.cli_args",
             "romkit.cli_commands",
             "romkit.cli_logging",
             "romkit.clidoc",

@@ -186,10 +186,22 @@ def _with_output(solution, **changes):
     return SceneSolution(scene, solution.results, solution.body_motion)
 
 
+def test_grasp_keeps_an_earlier_runs_files_unless_forced(tmp_path, capsys):
+    old = _old_set(tmp_path)
+    args = ["grasp", str(SCENES / "mug.yaml"), "-o", str(tmp_path)]
+    assert main(args) == 1
+    err = capsys.readouterr().err
+    assert "result.json: exists; refusing to overwrite it (--force replaces it)" in err
+    assert {p.name: p.read_bytes() for p in tmp_path.iterdir()} == old
+    assert main([*args, "--force"]) == 0
+    assert json.loads((tmp_path / "result.json").read_text())["success"] is True
+    assert (tmp_path / "result.bvh").read_bytes() != old["result.bvh"]
+
+
 def test_failed_grasp_removes_the_previous_bvh(tmp_path, capsys):
     _old_set(tmp_path)
     (tmp_path / "cost.png").write_text("old plot")
-    args = ["grasp", str(SCENES / "out_of_reach.yaml"), "-o", str(tmp_path)]
+    args = ["grasp", str(SCENES / "out_of_reach.yaml"), "-o", str(tmp_path), "--force"]
     assert main([*args, "--plot-cost", str(tmp_path / "cost.png")]) == 3  # no grasp found
     assert "no grasp" in capsys.readouterr().out
     assert [p.name for p in tmp_path.iterdir()] == ["result.json"]
@@ -274,3 +286,36 @@ def test_non_finite_result_writes_nothing(tmp_path, mug):
     with pytest.raises(ValueError, match=r"result.json: expected finite numbers, got nan at"):
         write_results(broken, tmp_path)
     assert {p.name: p.read_bytes() for p in tmp_path.iterdir()} == old
+
+
+# ---- single-file outputs of the commands: kept unless --force ---------------------------
+
+
+def test_score_keeps_an_existing_csv_unless_forced(tmp_path, capsys):
+    out = tmp_path / "scores.csv"
+    out.write_text("mine\n")
+    args = ["score", str(SAMPLES / "synth_arm_c.bvh"), "-o", str(out)]
+    assert main([*args, "--no-density"]) == 1
+    assert "scores.csv: exists; refusing to overwrite it" in capsys.readouterr().err
+    assert out.read_text() == "mine\n"
+    assert main([*args, "--no-density", "--force"]) == 0
+    assert out.read_text().startswith("frame,time_s,side,")
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["plot", "limits", "missing.npz"],
+        ["plot", "rom", "missing.npz"],
+        ["plot", "take", "missing.bvh"],
+        ["fit", "missing.bvh"],
+    ],
+)
+def test_existing_outputs_are_refused_before_any_work(argv, tmp_path, capsys):
+    out = tmp_path / "out.png"
+    out.write_bytes(b"mine")
+    assert main([*argv, "-o", str(out)]) == 1
+    err = capsys.readouterr().err
+    assert "out.png: exists; refusing to overwrite it (--force replaces it)" in err
+    assert "missing" not in err  # refused before the input was opened
+    assert out.read_bytes() == b"mine"

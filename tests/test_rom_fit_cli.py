@@ -34,7 +34,13 @@ def test_a_bad_file_stops_the_fit_unless_skipped(tmp_path, capsys):
     assert not out.exists()
     assert main(["fit", *takes, "-o", str(out), "--no-limits", "--skip-bad"]) == 0
     assert "skipped:" in capsys.readouterr().out
-    assert main(["fit", *takes, "-o", str(out), "--no-limits", "--skip-bad", "--json", "-q"]) == 0
+    before = out.read_bytes()
+    args = ["fit", *takes, "-o", str(out), "--no-limits", "--skip-bad", "--json", "-q"]
+    assert main(args) == 1  # the model exists: kept, refused before fitting
+    err = capsys.readouterr().err
+    assert "rom.npz: exists; refusing to overwrite it (--force replaces it)" in err
+    assert "nothing written" in err and out.read_bytes() == before
+    assert main([*args, "--force"]) == 0
     cap = capsys.readouterr()
     assert cap.err == ""  # -q: errors only
     report = json.loads(cap.out)  # --json: stdout is one JSON document

@@ -139,7 +139,9 @@ def score_motion(
     return TakeScore(side, motion.times, v, terms, np.asarray(total), ~limits.inside(v), limits)
 
 
-def write_scores_csv(scores: list[TakeScore], path: str | os.PathLike) -> None:
+def write_scores_csv(
+    scores: list[TakeScore], path: str | os.PathLike, *, overwrite: bool = True
+) -> None:
     """Write per-frame scores as CSV, atomically.
 
     Columns: ``frame, time_s, side``, the 7 angles in degrees (``v0_shoulder_flexion_deg``
@@ -165,7 +167,7 @@ def write_scores_csv(scores: list[TakeScore], path: str | os.PathLike) -> None:
                 + [f"{s.total[f]:.6g}"]
                 + [int(x) for x in s.outside[f]]
             )
-    with atomic_write(path, "w", newline="") as fh:
+    with atomic_write(path, "w", newline="", overwrite=overwrite) as fh:
         fh.write(buf.getvalue())
 
 

@@ -273,8 +273,17 @@ class RomModel:
         return np.nan_to_num(out, nan=0.0)
 
     # ------------------------------------------------------------------ files
-    def save(self, path: str | os.PathLike) -> None:
-        """Write the model as a versioned ``.npz`` with a JSON header, atomically."""
+    def save(self, path: str | os.PathLike, *, overwrite: bool = True) -> None:
+        """Write the model as a versioned ``.npz`` with a JSON header, atomically.
+
+        Parameters
+        ----------
+        path : str or path-like
+            A regular file or a new path (links, devices and FIFOs are refused).
+        overwrite : bool, default True
+            Whether an existing file may be replaced; False raises `FileExistsError`
+            instead (what ``romkit fit`` does without ``--force``).
+        """
         header: dict[str, Any] = {
             "romkit_version": __version__,
             "conventions": CONVENTIONS,
@@ -299,7 +308,7 @@ class RomModel:
             header["feasible"] = {"names": list(f.names), "source": f.source}
             arrays["feasible/lower"] = np.asarray(self.feasible.lower, dtype=float)
             arrays["feasible/upper"] = np.asarray(self.feasible.upper, dtype=float)
-        write_model_file(path, header, arrays)
+        write_model_file(path, header, arrays, overwrite=overwrite)
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> RomModel:

@@ -48,7 +48,11 @@ class RomModelFileError(ValueError):
 
 
 def write_model_file(
-    path: str | os.PathLike, header: dict[str, Any], arrays: dict[str, np.ndarray]
+    path: str | os.PathLike,
+    header: dict[str, Any],
+    arrays: dict[str, np.ndarray],
+    *,
+    overwrite: bool = True,
 ) -> None:
     """Write a model file atomically.
 
@@ -59,6 +63,8 @@ def write_model_file(
         JSON-serialisable; ``format`` and ``version`` are added.
     arrays : dict of str to ndarray
         Numeric arrays (no object dtype).
+    overwrite : bool, default True
+        Whether an existing file may be replaced (`FileExistsError` if not).
     """
     head = {"format": FORMAT, "version": VERSION, **header}
     text = json_text(head, os.fspath(path))
@@ -72,7 +78,7 @@ def write_model_file(
         payload[k] = arr
     buf = io.BytesIO()
     np.savez_compressed(buf, **payload)
-    with atomic_write(path, "wb") as fh:
+    with atomic_write(path, "wb", overwrite=overwrite) as fh:
         fh.write(buf.getvalue())
 
 

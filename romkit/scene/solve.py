@@ -216,6 +216,7 @@ def write_results(
     *,
     render: PictureWriter | None = None,
     pictures: Mapping[str, tuple[str | os.PathLike, PictureWriter]] | None = None,
+    overwrite: bool = True,
 ) -> dict[str, Path]:
     """Write a run's files as one set: result.json, result.bvh and any pictures.
 
@@ -229,6 +230,10 @@ def write_results(
         asks for ``output.render`` (`romkit grasp` passes pyvista's).
     pictures : mapping of str to (path, callable), optional
         More pictures of the set, by name (``romkit grasp --render/--plot-cost``).
+    overwrite : bool, default True
+        Whether an earlier run's files of the set may be replaced or removed; False
+        raises `FileExistsError` when any of them exists, and writes nothing
+        (``romkit grasp`` without ``--force``).
 
     Returns
     -------
@@ -269,7 +274,7 @@ def write_results(
             targets[key] = (path, lambda p, w=writer: w(solution, p))
     out.mkdir(parents=True, exist_ok=True)
     members = [out / "result.json", out / "result.bvh", *(p for p, _ in drawn.values())]
-    with FileSet(members) as files:
+    with FileSet(members, overwrite=overwrite) as files:
         for path, write in targets.values():
             files.write(path, write)
     return {key: path for key, (path, _) in targets.items()}

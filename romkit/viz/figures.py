@@ -24,16 +24,22 @@ __all__ = [
 ]
 
 
-def save_figure(fig, path: str | os.PathLike, dpi: int = 110) -> Path:
-    """Save a matplotlib figure as PNG, atomically; returns the path."""
+def save_figure(fig, path: str | os.PathLike, dpi: int = 110, *, overwrite: bool = True) -> Path:
+    """Save a matplotlib figure as PNG, atomically (`overwrite`: may replace a file)."""
     out = Path(path)
-    with atomic_write(out, "wb") as fh:
+    with atomic_write(out, "wb", overwrite=overwrite) as fh:
         fig.savefig(fh, format="png", dpi=dpi)
     return out
 
 
 def write_rom_render(
-    model, joint: str, path: str | os.PathLike, *, volume: bool = False, window_size=(900, 700)
+    model,
+    joint: str,
+    path: str | os.PathLike,
+    *,
+    volume: bool = False,
+    window_size=(900, 700),
+    overwrite: bool = True,
 ) -> Path:
     """A ROM model's swing density on the sphere (or its swing-twist volume) as PNG."""
     from romkit.viz.render import save_png
@@ -44,7 +50,7 @@ def write_rom_render(
     draw: Any = plot_rom_volume if volume else plot_swing_density
     plotter = draw(model, joint, window_size=window_size)
     try:
-        return save_png(plotter, path)
+        return save_png(plotter, path, overwrite=overwrite)
     finally:
         plotter.close()
 
@@ -80,7 +86,12 @@ def _model_angles(model, takes, model_path=None) -> np.ndarray:
 
 
 def write_limits_plot(
-    model, path: str | os.PathLike, takes=None, *, model_path: str | os.PathLike | None = None
+    model,
+    path: str | os.PathLike,
+    takes=None,
+    *,
+    model_path: str | os.PathLike | None = None,
+    overwrite: bool = True,
 ) -> Path:
     """Per DOF: the data's histogram, learnt limits with intervals, JARM 1995 values.
 
@@ -94,6 +105,8 @@ def write_limits_plot(
         as recorded or relative to `model_path`'s folder or its parents.
     model_path : str or path-like, optional
         The file `model` was loaded from.
+    overwrite : bool, default True
+        Whether an existing file may be replaced (`FileExistsError` if not).
     """
     import matplotlib
 
@@ -114,13 +127,19 @@ def write_limits_plot(
         )
     fig, _ = plot_limits(angles, model)
     try:
-        return save_figure(fig, path)
+        return save_figure(fig, path, overwrite=overwrite)
     finally:
         plt.close(fig)
 
 
 def write_take_render(
-    motion, frame: int, path: str | os.PathLike, side: str = "right", *, rig=None
+    motion,
+    frame: int,
+    path: str | os.PathLike,
+    side: str = "right",
+    *,
+    rig=None,
+    overwrite: bool = True,
 ) -> Path:
     """One frame of a take: skeleton and arm, as PNG (`rig`: a rig mapping, docs/rigs.md)."""
     from romkit.viz.pose3d import plot_pose, pose_scene_from_motion
@@ -130,7 +149,7 @@ def write_take_render(
         raise ValueError(f"--frame: expected a frame below {motion.n_frames}, got {frame}")
     plotter = plot_pose(pose_scene_from_motion(motion, frame, side, rig=rig))
     try:
-        return save_png(plotter, path)
+        return save_png(plotter, path, overwrite=overwrite)
     finally:
         plotter.close()
 

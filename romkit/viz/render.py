@@ -121,7 +121,7 @@ def png_bytes(image: np.ndarray) -> bytes:
     return buf.getvalue()
 
 
-def save_png(plotter, path, window_size=None) -> Path:
+def save_png(plotter, path, window_size=None, *, overwrite: bool = True) -> Path:
     """Render `plotter` and write it to `path` as a PNG, atomically.
 
     Parameters
@@ -132,6 +132,8 @@ def save_png(plotter, path, window_size=None) -> Path:
         The PNG file; its folder must exist.
     window_size : (int, int), optional
         Width and height in pixels; default the plotter's.
+    overwrite : bool, default True
+        Whether an existing file may be replaced (`FileExistsError` if not).
 
     Returns
     -------
@@ -143,6 +145,6 @@ def save_png(plotter, path, window_size=None) -> Path:
     img = plotter.screenshot(None, return_img=True)
     data = png_bytes(img)
     path = Path(path)
-    with atomic_write(path, "wb") as fh:
+    with atomic_write(path, "wb", overwrite=overwrite) as fh:
         fh.write(data)
     return path
