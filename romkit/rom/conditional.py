@@ -23,15 +23,15 @@ stored arrays); nothing here imports scikit-learn or scipy.
 
 from __future__ import annotations
 
-import itertools
 from typing import Any
 
 import numpy as np
 
 from romkit.arm.joint_limits import DEFAULT_PHYSICAL_BOUNDS, JointLimits
 from romkit.arm.swivel_cost import pose_features
+from romkit.rom.conditional_cv import heldout_grid_scores, log_i0, pair_terms
 
-__all__ = ["SwivelDensity", "data_limits", "pose_features"]
+__all__ = ["SwivelDensity", "data_limits", "log_i0", "pose_features"]
 
 #: Candidate bandwidths of the held-out selection.
 H_GRID = (0.05, 0.08, 0.12, 0.2, 0.3)
@@ -76,16 +76,6 @@ def data_limits(
     return JointLimits(lo, hi, names, src)
 
 
-def log_i0(kappa: np.ndarray | float) -> np.ndarray:
-    """``log I0(kappa)`` with numpy, stable for large `kappa`."""
-    k = np.asarray(kappa, dtype=float)
-    small = k < 500.0
-    ks = np.where(small, k, 0.0)
-    kl = np.where(small, 1.0, k)
-    big = kl - 0.5 * np.log(2 * np.pi * kl) + np.log1p(1 / (8 * kl) + 9 / (128 * kl * kl))
-    return np.where(small, np.log(np.i0(ks)), big)
-
-
 def _lse(a: np.ndarray, axis: int = -1) -> np.ndarray:
     m = np.max(a, axis=axis, keepdims=True)
     m = np.where(np.isfinite(m), m, 0.0)
@@ -97,14 +87,6 @@ def _check_features(X: Any, name: str = "X") -> np.ndarray:
     if X.ndim != 2 or X.shape[1] != _N_FEATURES:
         raise ValueError(f"Expected `{name}` to have shape (n, {_N_FEATURES}), got {X.shape}")
     return X
-
-
-def _pair_terms(Xq: np.ndarray, Xt: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Squared position distances and ``tr(R_i^T R) - 3`` between query and train."""
-    pq, pt = Xq[:, :3], Xt[:, :3]
-    d2 = np.sum(pq * pq, 1)[:, None] + np.sum(pt * pt, 1)[None, :] - 2 * pq @ pt.T
-    tr = Xq[:, 3:] @ Xt[:, 3:].T - 3.0
-    return np.maximum(d2, 0.0), tr
 
 
 class SwivelDensity:
@@ -233,20 +215,7 @@ class SwivelDensity:
             else K_GRID,
             (self.kappa,) if not isinstance(self.kappa, str) else KAPPA_GRID,
         ]
-        total = np.zeros(tuple(len(a) for a in grids))
-        count = 0
-        for test in folds:
-            if test.all() or not test.any():
-                continue
-            d2, tr = _pair_terms(X[test], X[~test])
-            cos = np.cos(y[test][:, None] - y[~test][None, :]) - 1.0
-            for (a, h), (b, k) in itertools.product(enumerate(grids[0]), enumerate(grids[1])):
-                lw = -d2 / (2 * h * h) + k * tr
-                norm = _lse(lw)
-                for c, kap in enumerate(grids[2]):
-                    ll = _lse(lw + kap * cos) - norm + kap - np.log(2 * np.pi) - log_i0(kap)
-                    total[a, b, c] += ll.sum()
-            count += int(test.sum())
+        total, count = heldout_grid_scores(X, y, folds, grids)
         if count == 0:
             raise ValueError("Expected held-out frames for the bandwidth selection, got none")
         self.cv_scores_ = total / count
@@ -274,7 +243,7 @@ class SwivelDensity:
         """
         self._check_fitted()
         X = _check_features(X)
-        d2, tr = _pair_terms(X, self.features_)
+        d2, tr = pair_terms(X, self.features_)
         lw = -d2 / (2 * self.bandwidth_**2) + self.rotation_concentration_ * tr
         return lw - _lse(lw)[:, None], d2
 
