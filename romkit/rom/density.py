@@ -18,10 +18,10 @@ import numpy as np
 from sklearn.base import BaseEstimator
 from sklearn.utils.validation import check_is_fitted
 
-from romkit.rom.density_bandwidth import select_bandwidths
+from romkit.rom.density_fit import FittedTable, stats_of_bone
 from romkit.rom.density_sample import sample_density
 from romkit.rom.density_state import density_from_state, state_of_density
-from romkit.rom.grid import SwingTwistGrid, SwingTwistStats, bone_frame, smooth_table
+from romkit.rom.grid import SwingTwistStats, bone_frame
 from romkit.rom.kernels import (
     MeanScoreMixin,
     check_n_features,
@@ -150,15 +150,9 @@ class SwingTwistDensity(MeanScoreMixin, BaseEstimator):
         )
 
     def _stats(self, d_bone, tau, w, sing) -> SwingTwistStats:
-        ok = ~sing & (w > 0)
-        st = SwingTwistStats.from_samples(
-            d_bone[ok], tau[ok], w[ok], SwingTwistGrid(*self.grid), bone_frame(self.axis),
-            self.cv_max_samples, self.random_state,
-        )  # fmt: skip
-        st.extra["n_singular"] = int(np.count_nonzero(sing))
-        if self.keep_samples:
-            st.extra["samples"] = (d_bone[ok], tau[ok], w[ok])
-        return st
+        return stats_of_bone(d_bone, tau, w, sing, bone_frame(self.axis), grid=self.grid,
+                             cv_max_samples=self.cv_max_samples,
+                             keep_samples=self.keep_samples, random_state=self.random_state)  # fmt: skip
 
     # ---- fit ----------------------------------------------------------------------------
     def fit(self, X, y=None, sample_weight=None) -> SwingTwistDensity:
@@ -231,26 +225,12 @@ class SwingTwistDensity(MeanScoreMixin, BaseEstimator):
         Samples for exact evaluation are those carried in ``stats.extra["samples"]``
         (set by `accumulate` when ``keep_samples``; concatenated when statistics are added).
         """
-        if stats.total_weight <= 0:
-            raise ValueError("Expected statistics of at least one non-singular sample")
-        chosen = select_bandwidths(stats, self.bandwidth, self.twist_bandwidth, self.cv)
-        kappa, nu = chosen.kappa, chosen.nu
-        self.cv_bandwidths_, self.cv_scores_ = chosen.cv_bandwidths, chosen.cv_scores
-        self.cv_twist_bandwidths_ = chosen.cv_twist_bandwidths
-        self.cv_twist_scores_ = chosen.cv_twist_scores
-        # A kernel narrower than a table cell means nothing for the table (and makes
-        # the density spiky): cap the concentrations at one cell's spread.
-        d_theta, _, d_tau = stats.grid.spacing
-        kappa_max, nu_max = 1.0 / d_theta**2, 1.0 / d_tau**2
-        self.bandwidth_capped_ = (bool(kappa > kappa_max), bool(nu > nu_max))
-        kappa, nu = min(kappa, kappa_max), min(nu, nu_max)
-        self.bandwidth_, self.twist_bandwidth_ = float(kappa), float(nu)
-        self.frame_ = stats.frame
-        self.grid_ = stats.grid
-        self.stats_: SwingTwistStats | None = stats
-        self.n_frames_ = stats.n_frames
-        self.n_singular_ = int(stats.extra.get("n_singular", 0))
-        self.table_ = smooth_table(stats.counts, stats.grid, kappa, nu)
+        fitted = FittedTable(stats, self.bandwidth, self.twist_bandwidth, self.cv,
+                             self.cv_max_samples, self.singular_tol)  # fmt: skip
+        for name in ("bandwidth_", "twist_bandwidth_", "bandwidth_capped_", "cv_bandwidths_",
+                     "cv_scores_", "cv_twist_bandwidths_", "cv_twist_scores_", "frame_",
+                     "grid_", "stats_", "n_frames_", "n_singular_", "table_"):  # fmt: skip
+            setattr(self, name, getattr(fitted, name))
         self.samples_ = stats.extra.get("samples")
         self.n_features_in_ = 4
         return self

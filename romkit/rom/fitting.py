@@ -19,7 +19,7 @@ import numpy as np
 from romkit.dofs import ARM_DOF_NAMES
 from romkit.errors import MocapParseError, RomkitWarning
 from romkit.rom.dataset import samples_from_file
-from romkit.rom.density import SwingTwistDensity
+from romkit.rom.density_fit import quat_stats
 from romkit.rom.features import ARM_JOINTS, DISTAL_AXIS
 from romkit.rom.grid import SwingTwistStats
 from romkit.rom.model import RomModel
@@ -81,8 +81,9 @@ def take_stats(
         if q is None or not len(q):
             continue
         axis = s.axes.get(j, DISTAL_AXIS)
-        est = SwingTwistDensity(axis=axis, grid=grid, keep_samples=False)
-        stats[j] = est.accumulate(q)
+        # `SwingTwistDensity(axis=axis, grid=grid, keep_samples=False).accumulate(q)`,
+        # without the estimator (whose scikit-learn import costs about a second)
+        stats[j] = quat_stats(q, axis, grid=grid, keep_samples=False)
     return TakeStats(os.fspath(path), stats, s.angles, s.sources[0], s.notes, s.swivel)
 
 

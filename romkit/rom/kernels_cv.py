@@ -64,6 +64,7 @@ def heldout_scores(
     log_norm,
     base: np.ndarray | None = None,
     base_log_norm: float = 0.0,
+    rows: np.ndarray | None = None,
 ) -> np.ndarray:
     """`heldout_loglik` of the kernels ``exp(c g + log_norm(c) [+ base + base_log_norm])``.
 
@@ -76,10 +77,14 @@ def heldout_scores(
     (possible only with `base`) are recomputed in float64 with their exact shift. Scores
     agree with `heldout_loglik` to ~1e-6 (float32 rounding).
 
+    With `rows`, only those samples are held out and scored (each against every sample
+    of the other folds): the weighted mean over them estimates the mean over all.
+
     Parameters
     ----------
-    g : ndarray, shape (m, m)
-        ``g[j, i] <= 0``: the kernel's exponent per unit concentration (e.g. ``x_j . x_i - 1``).
+    g : ndarray, shape (r, m)
+        ``g[j, i] <= 0``: the kernel's exponent per unit concentration (e.g.
+        ``x_j . x_i - 1``) at held-out sample ``j`` (``rows[j]``, or ``j`` without `rows`).
     w : ndarray, shape (m,)
         Sample weights.
     labels : ndarray of int, shape (m,)
@@ -88,11 +93,13 @@ def heldout_scores(
         Concentrations.
     log_norm : callable
         ``log_norm(c)``: the log normaliser of the kernel of concentration ``c``.
-    base : ndarray, shape (m, m), optional
+    base : ndarray, shape (r, m), optional
         A fixed exponent ``<= 0`` added to every kernel (another factor of a product
         kernel), with its log normaliser `base_log_norm`.
     base_log_norm : float
         The log normaliser of the `base` factor, added to every score's kernel.
+    rows : ndarray of int, shape (r,), optional
+        Increasing indices of the held-out samples scored; default all (``r = m``).
 
     Returns
     -------
@@ -100,17 +107,23 @@ def heldout_scores(
     """
     labels = np.asarray(labels)
     w = np.asarray(w, dtype=float)
+    rows = np.arange(labels.size) if rows is None else np.asarray(rows)
     starts = np.flatnonzero(np.r_[True, labels[1:] != labels[:-1]])
     ends = np.r_[starts[1:], labels.size]
     fold_w = np.add.reduceat(w, starts)
-    den = np.sum(w) - np.repeat(fold_w, ends - starts)
+    col_fold = np.repeat(np.arange(starts.size), ends - starts)
+    fold_of = col_fold[rows]
+    den = np.sum(w) - fold_w[fold_of]
+    w_rows = w[rows]
+    row_starts = np.searchsorted(rows, starts)
+    row_ends = np.searchsorted(rows, ends)
 
     def own_blocks(a: np.ndarray, value: float) -> None:
         if starts.size == labels.size:
-            np.fill_diagonal(a, value)
+            a[np.arange(rows.size), rows] = value
         else:
-            for i0, i1 in zip(starts, ends, strict=True):
-                a[i0:i1, i0:i1] = value
+            for r0, r1, i0, i1 in zip(row_starts, row_ends, starts, ends, strict=True):
+                a[r0:r1, i0:i1] = value
 
     def shifted(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``a`` minus its row maxima over the other folds (float32), and those maxima."""
@@ -132,7 +145,8 @@ def heldout_scores(
         if bs is not None:
             e += bs
         np.exp(e, out=e)
-        tot = (e @ w32).astype(float)
+        # einsum, not BLAS: a BLAS product starts threads that spin on afterwards
+        tot = np.einsum("ij,j->i", e, w32).astype(float)
         with np.errstate(divide="ignore"):
             ll = np.log(tot) + c * g_top + b_top
         low = np.flatnonzero(tot < _TINY32)
@@ -140,12 +154,12 @@ def heldout_scores(
             lk = c * np.asarray(g[low], dtype=float)
             if base is not None:
                 lk += base[low]
-            lk[labels[low][:, None] == labels[None, :]] = -np.inf
+            lk[fold_of[low][:, None] == col_fold[None, :]] = -np.inf
             mx = np.max(lk, axis=1, keepdims=True)
             with np.errstate(divide="ignore", invalid="ignore"):
                 ll[low] = mx[:, 0] + np.log(np.exp(lk - mx) @ w)
         ll += log_norm(c) + base_log_norm - np.log(den)
-        out[n] = float(np.sum(w * ll) / np.sum(w))
+        out[n] = float(np.sum(w_rows * ll) / np.sum(w_rows))
     return out
 
 

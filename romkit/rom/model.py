@@ -21,6 +21,8 @@ import numpy as np
 from romkit import __version__
 from romkit.arm.joint_limits import JointLimits
 from romkit.rom.conditional import SwivelDensity
+from romkit.rom.density_fit import FittedTable, fit_table
+from romkit.rom.density_state import state_of_density
 from romkit.rom.features import ARM_JOINTS, arm_joint_quaternions_from_angles
 from romkit.rom.grid import SwingTwistStats
 from romkit.rom.limits import LearntLimits, estimate_limits
@@ -49,22 +51,28 @@ CONVENTIONS = {
 
 
 def _fit_density(st: SwingTwistStats, density_params: dict[str, Any]) -> SwingTwistDensity:
-    # fitting only: scikit-learn (and scipy.stats) are slow to import; evaluating needs neither
+    # the scikit-learn estimator: slow to import; `RomModel.fit` needs only `_fit_table`
     from romkit.rom.density import SwingTwistDensity
 
     # the bone axis the statistics were taken about
     return SwingTwistDensity(axis=st.frame[2], **density_params).fit_stats(st)
 
 
-def _submit_densities(stats, executor, density_params) -> dict[str, Callable[..., Any]]:
+def _fit_table(st: SwingTwistStats, density_params: dict[str, Any]) -> FittedTable:
+    return fit_table(st, density_params)
+
+
+def _submit_densities(
+    stats, executor, density_params, fit: Callable[..., Any] = _fit_density
+) -> dict[str, Callable[..., Any]]:
     """Per joint, a callable returning its fitted density (a task on `executor`, if any)."""
     if executor is None:
-        return {j: (lambda st=st: _fit_density(st, density_params)) for j, st in stats.items()}
-    futures = {j: executor.submit(_fit_density, st, density_params) for j, st in stats.items()}
+        return {j: (lambda st=st: fit(st, density_params)) for j, st in stats.items()}
+    futures = {j: executor.submit(fit, st, density_params) for j, st in stats.items()}
     return {j: f.result for j, f in futures.items()}
 
 
-def _collect(pending: dict[str, Callable[[], Any]], progress) -> dict[str, SwingTwistDensity]:
+def _collect(pending: dict[str, Callable[[], Any]], progress) -> dict[str, Any]:
     out = {}
     for joint, get in pending.items():
         out[joint] = get()
@@ -126,6 +134,7 @@ class RomModel:
     ) -> None:
         self._densities: dict[str, SwingTwistDensity] | None = dict(densities)
         self._states: dict[str, dict[str, Any]] = {}
+        self._fitted: dict[str, FittedTable] = {}  # set by `fit`: statistics, caps
         self.tables_ = {j: d.table_evaluator() for j, d in self._densities.items()}
         self.limits = limits
         self.provenance = dict(provenance or {})
@@ -155,8 +164,30 @@ class RomModel:
         if self._densities is None:
             from romkit.rom.density import SwingTwistDensity
 
-            self._densities = {j: SwingTwistDensity.from_state(s) for j, s in self._states.items()}
+            out = {j: SwingTwistDensity.from_state(s) for j, s in self._states.items()}
+            for j, f in self._fitted.items():  # a fitted model's estimators have its statistics
+                out[j].stats_, out[j].samples_ = f.stats_, f.stats_.extra.get("samples")
+                out[j].bandwidth_capped_ = f.bandwidth_capped_
+            self._densities = out
         return self._densities
+
+    def density_params(self, joint: str) -> dict[str, Any]:
+        """A joint's density parameters and fitted values, without building its estimator.
+
+        Parameters
+        ----------
+        joint : str
+            One of `all_joints`.
+
+        Returns
+        -------
+        dict
+            The ``"params"`` of `SwingTwistDensity.get_state`: ``bandwidth_``,
+            ``twist_bandwidth_``, ``n_frames_``, ``n_singular_``, ``grid``, ``axis``, ...
+        """
+        if self._densities is None:
+            return dict(self._states[joint]["params"])
+        return state_of_density(self._densities[joint])["params"]
 
     # ------------------------------------------------------------------ fitting
     @classmethod
@@ -198,9 +229,10 @@ class RomModel:
             return None if progress is None else (lambda d, t: progress(name, d, t))
 
         want_limits = angles is not None and len(angles) and any(j in stats for j in ARM_JOINTS)
-        pending = _submit_densities(stats, executor, density_params)
+        # numpy only (`density_fit`): the estimators are built from the tables on demand
+        pending = _submit_densities(stats, executor, density_params, _fit_table)
         if executor is None:
-            densities = _collect(pending, stage("densities"))
+            fitted = _collect(pending, stage("densities"))
         limits = None  # with an executor the densities' tasks run beside the limits
         if want_limits:
             assert angles is not None  # `want_limits` implies it
@@ -209,8 +241,11 @@ class RomModel:
                 executor=executor, progress=stage("limits"), **(limit_params or {}),
             )  # fmt: skip
         if executor is not None:
-            densities = _collect(pending, stage("densities"))
-        return cls(densities, limits, provenance)
+            fitted = _collect(pending, stage("densities"))
+        model = cls._from_states({j: state_of_density(f) for j, f in fitted.items()}, limits,
+                                 provenance)  # fmt: skip
+        model._fitted = fitted
+        return model
 
     # ------------------------------------------------------------------ evaluation
     @property
@@ -283,7 +318,11 @@ class RomModel:
         }
         arrays: dict[str, np.ndarray] = {}
         for joint in self.all_joints:
-            state = self.densities_[joint].get_state()
+            # a fitted or loaded model saves its states, building no estimator
+            state = dict(
+                self._states[joint] if self._densities is None
+                else self._densities[joint].get_state()
+            )  # fmt: skip
             header["joints"][joint] = state.pop("params")
             for k, a in state.items():
                 arrays[f"{joint}/{k}"] = np.asarray(a)

@@ -24,10 +24,10 @@ def format_model_report(model: RomModel) -> str:
     lines.append("")
     lines.append("  joint      samples   swing kappa (spread)   twist nu (spread)")
     for j in model.all_joints:
-        d = model.densities_[j]
-        k, nu = d.bandwidth_, d.twist_bandwidth_
+        d = model.density_params(j)
+        k, nu = d["bandwidth_"], d["twist_bandwidth_"]
         lines.append(
-            f"  {j:<9} {d.n_frames_:8d}   {k:9.4g} ({np.degrees(1 / np.sqrt(k)):4.1f} deg)"
+            f"  {j:<9} {d['n_frames_']:8d}   {k:9.4g} ({np.degrees(1 / np.sqrt(k)):4.1f} deg)"
             f"   {nu:9.4g} ({np.degrees(1 / np.sqrt(nu)):4.1f} deg)"
         )
     sw = getattr(model, "swivel", None)
@@ -102,10 +102,10 @@ def model_report_dict(model: RomModel) -> dict:
             "kappa": float(sw.kappa_),
         }
     for j in model.all_joints:
-        d = model.densities_[j]
-        k, nu = float(d.bandwidth_), float(d.twist_bandwidth_)
+        d = model.density_params(j)
+        k, nu = float(d["bandwidth_"]), float(d["twist_bandwidth_"])
         out["joints"][j] = {
-            "samples": int(d.n_frames_),
+            "samples": int(d["n_frames_"]),
             "swing_kappa": k,
             "swing_spread_deg": float(np.degrees(1 / np.sqrt(k))),
             "twist_nu": nu,
