@@ -59,6 +59,22 @@ def test_grasp_without_pictures_imports_no_scipy_stats_or_sklearn(tmp_path):
         assert not _loaded(mods, name), name
 
 
+def test_fit_imports_no_sklearn_and_its_model_builds_estimators_on_demand(tmp_path):
+    """`romkit fit` goes through numpy-only code; the estimators come when asked for."""
+    out = tmp_path / "m.npz"
+    mods = _modules("fit", str(ROOT / "mocap_samples" / "reach.bvh"), "-o", str(out),
+                    "--no-limits", "-q")  # fmt: skip
+    assert out.is_file() and "romkit.rom.density_fit" in mods
+    for name in ("sklearn", "scipy.stats", "emcee", "romkit.rom.density", "romkit.rom.kernels"):
+        assert not _loaded(mods, name), name
+    from romkit.rom import RomModel
+
+    model = RomModel.load(out)
+    d = model.densities_["shoulder"]
+    assert type(d).__name__ == "SwingTwistDensity" and d.bandwidth_ > 0
+    assert d.bandwidth_ == model.density_params("shoulder")["bandwidth_"]
+
+
 @pytest.mark.parametrize(
     "stmt", ["import romkit.io", "import romkit.skeleton", "import romkit.rom"]
 )

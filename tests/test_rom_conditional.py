@@ -291,3 +291,47 @@ def test_resolve_limits_follows_the_model(fitted, tmp_path):
     np.testing.assert_array_equal(back.lower, box.lower)
     np.testing.assert_array_equal(back.upper, box.upper)
     assert back.names == box.names and back.source == box.source
+
+
+def _brute_force_cv_scores(X, y, groups, grids):
+    """The held-out grid scores written out plainly: float64 log-sum-exps per candidate."""
+    from scipy.special import logsumexp
+
+    total = np.zeros(tuple(len(g) for g in grids))
+    count = 0
+    for lab in np.unique(groups):
+        te, tr = groups == lab, groups != lab
+        pq, pt = X[te, :3], X[tr, :3]
+        d2 = ((pq[:, None, :] - pt[None, :, :]) ** 2).sum(-1)
+        trace = np.einsum("ik,jk->ij", X[te, 3:], X[tr, 3:]) - 3.0
+        cos = np.cos(y[te][:, None] - y[tr][None, :]) - 1.0
+        for a, h in enumerate(grids[0]):
+            for b, k in enumerate(grids[1]):
+                lw = -d2 / (2 * h * h) + k * trace
+                for c, kap in enumerate(grids[2]):
+                    ll = logsumexp(lw + kap * cos, axis=1) - logsumexp(lw, axis=1)
+                    ll += kap - np.log(2 * np.pi) - np.log(np.i0(kap))
+                    total[a, b, c] += ll.sum()
+        count += int(te.sum())
+    return total / count
+
+
+@pytest.mark.parametrize("kappa", ["cv", 300.0])
+def test_bandwidth_choice_equals_the_brute_force_grid(kappa):
+    """Scores within 1e-4 nats per frame (float32 sums) of float64 log-sum-exps, same choice.
+
+    ``kappa = 300`` makes the float32 swivel sums underflow: the float64 fallback rows.
+    """
+    from romkit.rom.conditional import H_GRID, K_GRID, KAPPA_GRID
+
+    X, y = _data(240, seed=3, noise=0.3)
+    groups = np.arange(y.size) % 3
+    d = SwivelDensity(kappa=kappa, random_state=0).fit(X, y, groups=groups)
+    want = _brute_force_cv_scores(
+        X, y, groups, (H_GRID, K_GRID, KAPPA_GRID if kappa == "cv" else (kappa,))
+    )
+    np.testing.assert_allclose(d.cv_scores_, want, atol=1e-4, rtol=0)
+    best = np.unravel_index(int(np.argmax(want)), want.shape)
+    assert (d.bandwidth_, d.rotation_concentration_) == (H_GRID[best[0]], K_GRID[best[1]])
+    if kappa == "cv":
+        assert d.kappa_ == KAPPA_GRID[best[2]]

@@ -18,6 +18,7 @@ from romkit.rom.kernels import (
     log_vm_norm,
     log_vmf_norm,
 )
+from romkit.rom.kernels_cv import subsample_index
 from romkit.rom.limits import (
     BIN_FRACTION,
     ConvergenceWarning,
@@ -89,6 +90,63 @@ def test_heldout_scores_equal_the_masked_reference(cv, with_base):
         want = [heldout_loglik(k * g_s + log_vmf_norm(k), w, mask) for k in grid]
     np.testing.assert_allclose(got, want, rtol=1e-5, atol=1e-5)
     assert int(np.argmax(got)) == int(np.argmax(want))
+
+
+@pytest.mark.parametrize("cv", [5, "loo"])
+@pytest.mark.parametrize("with_base", [False, True])
+def test_heldout_scores_on_some_rows_equal_the_masked_reference_over_them(cv, with_base):
+    """Scoring only `rows` is the weighted mean of the masked reference over those rows."""
+    from scipy.special import logsumexp
+
+    rng = np.random.default_rng(4)
+    m = 240
+    x = rng.standard_normal((m, 3)) * [0.3, 0.3, 1.0] + [0, 0, 2.0]
+    x /= np.linalg.norm(x, axis=1, keepdims=True)
+    t = rng.vonmises(0.5, 3.0, m)
+    w = rng.uniform(0.5, 2.0, m)
+    labels = fold_labels(m, cv)
+    rows = subsample_index(m, 70)
+    mask = heldout_mask(labels)[rows]
+    g_s = np.minimum(x @ x.T - 1.0, 0.0)
+    g_t = np.cos(t[:, None] - t[None, :]) - 1.0
+    grid = np.logspace(0.0, 3.5, 9)
+    kappa = 150.0
+    if with_base:
+        got = heldout_scores(g_t[rows], w, labels, grid, log_vm_norm, kappa * g_s[rows],
+                             log_vmf_norm(kappa), rows)  # fmt: skip
+    else:
+        got = heldout_scores(g_s[rows], w, labels, grid, log_vmf_norm, rows=rows)
+    want = []
+    for c in grid:
+        if with_base:
+            lk = kappa * g_s[rows] + log_vmf_norm(kappa) + c * g_t[rows] + log_vm_norm(c)
+        else:
+            lk = c * g_s[rows] + log_vmf_norm(c)
+        ll = logsumexp(lk, b=w * mask, axis=1) - np.log(mask @ w)
+        want.append(np.sum(w[rows] * ll) / np.sum(w[rows]))
+    np.testing.assert_allclose(got, want, rtol=1e-5, atol=1e-5)
+
+
+def test_density_bandwidths_from_some_heldout_rows_match_all_rows():
+    """`CV_HELDOUT_ROWS` of 2000 kept samples: the choice of all rows, or one grid step
+    away at a loss under 0.01 nats per sample of the all-rows score."""
+    from scipy.spatial.transform import Rotation
+
+    from romkit.rom.density_bandwidth import CV_HELDOUT_ROWS, select_bandwidths
+    from romkit.rom.density_fit import quat_stats
+
+    rng = np.random.default_rng(7)
+    n = 3000
+    rv = rng.standard_normal((n, 3)) * [0.5, 0.2, 0.3] + [0.4, 0.0, 0.0]
+    walk = np.cumsum(rng.standard_normal((n, 3)) * 0.02, axis=0)  # frames drift in time
+    q = Rotation.from_rotvec(rv * 0.5 + walk).as_quat()
+    st = quat_stats(q, [0.0, -1.0, 0.0], grid=(30, 60, 20), keep_samples=False)
+    assert st.keep_dir.shape[0] == 2000 > CV_HELDOUT_ROWS
+    some = select_bandwidths(st, "cv", "cv", 5)
+    full = select_bandwidths(st, "cv", "cv", 5, heldout_rows=2000)
+    for a, b in ((some.cv_scores, full.cv_scores), (some.cv_twist_scores, full.cv_twist_scores)):
+        i, j = int(np.argmax(a)), int(np.argmax(b))
+        assert abs(i - j) <= 1 and b[j] - b[i] < 0.01
 
 
 @pytest.fixture(scope="module")

@@ -37,6 +37,24 @@ def test_fit_records_provenance_and_bandwidths(small_fit):
         assert d.n_frames_ > 0 and d.bandwidth_ > 0 and d.twist_bandwidth_ > 0
 
 
+def test_fitted_model_estimators_equal_the_estimators_own_fit(small_fit):
+    """`RomModel.fit` (numpy only) builds the table `SwingTwistDensity.fit_stats` builds."""
+    from romkit.rom.density import SwingTwistDensity
+
+    m = small_fit.model
+    params = {j: m.density_params(j) for j in m.joints}  # before any estimator exists
+    for j in m.joints:
+        d = m.densities_[j]
+        assert d.stats_ is not None  # a fitted model's estimators keep the statistics
+        ref = SwingTwistDensity(axis=d.stats_.frame[2], grid=d.stats_.grid.shape)
+        ref.fit_stats(d.stats_)
+        assert (ref.bandwidth_, ref.twist_bandwidth_) == (d.bandwidth_, d.twist_bandwidth_)
+        assert ref.bandwidth_capped_ == d.bandwidth_capped_
+        np.testing.assert_array_equal(ref.table_, d.table_)
+        assert params[j]["bandwidth_"] == ref.bandwidth_
+        assert params[j]["n_frames_"] == ref.n_frames_ == d.n_frames_
+
+
 def test_save_load_round_trip(small_fit, tmp_path):
     m = small_fit.model
     path = tmp_path / "rom.npz"

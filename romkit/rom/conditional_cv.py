@@ -50,9 +50,7 @@ def log_i0(kappa: np.ndarray | float) -> np.ndarray:
     return np.where(small, np.log(np.i0(ks)), big)
 
 
-def pair_terms(
-    Xq: np.ndarray, Xt: np.ndarray, blas: bool = True
-) -> tuple[np.ndarray, np.ndarray]:
+def pair_terms(Xq: np.ndarray, Xt: np.ndarray, blas: bool = True) -> tuple[np.ndarray, np.ndarray]:
     """Squared position distances and ``tr(R_i^T R) - 3`` between query and train.
 
     Parameters

@@ -150,9 +150,11 @@ class SwingTwistDensity(MeanScoreMixin, BaseEstimator):
         )
 
     def _stats(self, d_bone, tau, w, sing) -> SwingTwistStats:
-        return stats_of_bone(d_bone, tau, w, sing, bone_frame(self.axis), grid=self.grid,
-                             cv_max_samples=self.cv_max_samples,
-                             keep_samples=self.keep_samples, random_state=self.random_state)  # fmt: skip
+        return stats_of_bone(
+            d_bone, tau, w, sing, bone_frame(self.axis), grid=self.grid,
+            cv_max_samples=self.cv_max_samples, keep_samples=self.keep_samples,
+            random_state=self.random_state,
+        )  # fmt: skip
 
     # ---- fit ----------------------------------------------------------------------------
     def fit(self, X, y=None, sample_weight=None) -> SwingTwistDensity:

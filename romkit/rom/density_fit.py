@@ -169,7 +169,7 @@ class FittedTable:
         self.bandwidth_capped_ = (bool(kappa > kappa_max), bool(nu > nu_max))
         self.bandwidth_ = float(min(kappa, kappa_max))
         self.twist_bandwidth_ = float(min(nu, nu_max))
-        self.stats_: SwingTwistStats | None = stats
+        self.stats_ = stats
         self.frame_, self.grid_ = stats.frame, stats.grid
         self.n_frames_ = stats.n_frames
         self.n_singular_ = int(stats.extra.get("n_singular", 0))

@@ -115,8 +115,8 @@ def heldout_scores(
     fold_of = col_fold[rows]
     den = np.sum(w) - fold_w[fold_of]
     w_rows = w[rows]
-    row_starts = np.searchsorted(rows, starts)
-    row_ends = np.searchsorted(rows, ends)
+    row_starts = np.asarray(np.searchsorted(rows, starts))
+    row_ends = np.asarray(np.searchsorted(rows, ends))
 
     def own_blocks(a: np.ndarray, value: float) -> None:
         if starts.size == labels.size:
