@@ -37,6 +37,8 @@ __all__ = ["SwingTwistGrid", "SwingTwistStats", "bone_frame", "interpolate_log",
 TWO_PI = 2.0 * np.pi
 #: Table values below this fraction of the maximum are floored (FFT round-off lives there).
 TABLE_FLOOR = 1e-12
+#: Multiply-adds of the smoothing's swing product below which it runs without BLAS.
+_EINSUM_MAX = 2e8
 
 
 def bone_frame(axis) -> np.ndarray:
@@ -257,7 +259,11 @@ def smooth_table(counts: np.ndarray, grid: SwingTwistGrid, kappa: float, nu: flo
     c_ri = np.ascontiguousarray(
         np.concatenate([c_hat.real, c_hat.imag], axis=2).transpose(1, 0, 2)
     )  # (m, rows, 2 ntau)
-    t_ri = np.matmul(k_hat, c_ri).transpose(1, 0, 2)  # (reach, m, 2 ntau)
+    if k_hat.size * c_ri.shape[2] < _EINSUM_MAX:
+        # a small product: einsum, as BLAS's threads spin on afterwards (CPU time x3-5)
+        t_ri = np.einsum("mrk,mkt->mrt", k_hat, c_ri).transpose(1, 0, 2)  # (reach, m, 2 ntau)
+    else:
+        t_ri = np.matmul(k_hat, c_ri).transpose(1, 0, 2)
     part = np.fft.irfft(t_ri[..., :ntau] + 1j * t_ri[..., ntau:], n=nphi, axis=1)
     floor = TABLE_FLOOR * part.max()
     table = np.full(grid.shape, np.log(floor))
