@@ -26,7 +26,12 @@ from romkit.rom.density_state import state_of_density
 from romkit.rom.features import ARM_JOINTS, arm_joint_quaternions_from_angles
 from romkit.rom.grid import SwingTwistStats
 from romkit.rom.limits import LearntLimits, estimate_limits
-from romkit.rom.modelfile import RomModelFileError, read_model_file, write_model_file
+from romkit.rom.modelfile import (
+    CONVENTIONS,
+    RomModelFileError,
+    read_model_file,
+    write_model_file,
+)
 from romkit.rom.table import SwingTwistTable
 
 if TYPE_CHECKING:
@@ -36,18 +41,6 @@ __all__ = ["DEFAULT_MODEL", "RomModel", "fit_joint_densities"]
 
 #: Name of the model shipped with romkit (fitted on mocap_samples/synth_arm_*.bvh).
 DEFAULT_MODEL = "default_rom.npz"
-
-CONVENTIONS = {
-    "quaternions": "scalar-last (x, y, z, w), as scipy.spatial.transform.Rotation",
-    "units": "radians",
-    "arm_joints": {
-        "shoulder": "upper arm relative to the thorax frame (side frame: x lateral, y up, "
-        "z forward; zero posture arm hanging)",
-        "elbow": "forearm relative to the upper arm",
-        "wrist": "hand relative to the forearm",
-    },
-    "bone_axis": [0.0, -1.0, 0.0],
-}
 
 
 def _fit_density(st: SwingTwistStats, density_params: dict[str, Any]) -> SwingTwistDensity:

@@ -25,7 +25,14 @@ from romkit.io.atomic import atomic_write
 from romkit.io.jsontext import json_text
 from romkit.rom.modelcheck import ArraySpec, ModelHeaderError, array_specs, check_values
 
-__all__ = ["FORMAT", "VERSION", "RomModelFileError", "read_model_file", "write_model_file"]
+__all__ = [
+    "CONVENTIONS",
+    "FORMAT",
+    "VERSION",
+    "RomModelFileError",
+    "read_model_file",
+    "write_model_file",
+]
 
 FORMAT = "romkit-rom-model"
 VERSION = 2
@@ -45,6 +52,20 @@ _HEADER_SPEC = ArraySpec("u", None, "any", max_len=MAX_HEADER_BYTES)
 
 class RomModelFileError(ValueError):
     """A ROM model file cannot be read: corrupted, not a model, or of an unknown version."""
+
+
+#: The conventions every model file states in its header.
+CONVENTIONS = {
+    "quaternions": "scalar-last (x, y, z, w), as scipy.spatial.transform.Rotation",
+    "units": "radians",
+    "arm_joints": {
+        "shoulder": "upper arm relative to the thorax frame (side frame: x lateral, y up, "
+        "z forward; zero posture arm hanging)",
+        "elbow": "forearm relative to the upper arm",
+        "wrist": "hand relative to the forearm",
+    },
+    "bone_axis": [0.0, -1.0, 0.0],
+}
 
 
 def write_model_file(
