@@ -1,7 +1,10 @@
-"""Learnt joint limits, the sampler: `EndpointEstimator` fits one angle's endpoints with emcee.
+"""Learnt joint limits, the sampler: `EndpointEstimator` fits one angle's endpoints.
 
 The model is described in `romkit.rom.limits_likelihood`, the posterior, its fast
-evaluation and the walkers' start in `romkit.rom.limits_posterior`.
+evaluation and the walkers' start in `romkit.rom.limits_posterior`. The default method
+is importance sampling (`romkit.rom.limits_importance`, with a Pareto-k diagnostic);
+emcee's `EnsembleSampler` is the fallback when that diagnostic is poor, and is used
+throughout with ``method="emcee"``.
 """
 
 from __future__ import annotations
@@ -18,12 +21,21 @@ from romkit.rom.limits_likelihood import (
     bin_samples,
     endpoint_log_pdf,
 )
+from romkit.rom.limits_emcee import run_chain
+from romkit.rom.limits_importance import fit_importance, weighted_quantiles
 from romkit.rom.limits_posterior import _LogPosterior, _Unbounded, start_point
 
-__all__ = ["AUTOCORR_FACTOR", "ConvergenceWarning", "EndpointEstimator"]
+__all__ = [
+    "AUTOCORR_FACTOR",
+    "PARETO_K_MAX",
+    "ConvergenceWarning",
+    "EndpointEstimator",
+]
 
 #: A chain is converged when it is at least this many autocorrelation times long.
 AUTOCORR_FACTOR = 50.0
+#: Importance sampling is trusted when the Pareto shape of its weights is below this.
+PARETO_K_MAX = 0.7
 
 
 class ConvergenceWarning(RomkitWarning):
@@ -46,6 +58,18 @@ class EndpointEstimator:
 
     Parameters
     ----------
+    method : {"importance", "emcee"}, default "importance"
+        ``"importance"``: importance sampling from t proposals at the posterior mode
+        (`romkit.rom.limits_importance`), checked by the Pareto shape ``k`` of the
+        weights and their effective sample size; when ``k >= PARETO_K_MAX`` (0.7), the
+        effective sample size is below `min_ess` or the mode's Hessian is not negative
+        definite, the fit falls back to the emcee chain (``method_ == "emcee"``).
+        ``"emcee"``: always the emcee chain (`n_walkers`, `n_steps`, ...). Same
+        posterior either way.
+    n_draws : int, default 1000
+        Importance draws per proposal (one or two proposals).
+    min_ess : float, default 400
+        Smallest effective sample size the importance draws may have.
     n_walkers : int, default 32
         Number of emcee walkers (at least twice the number of parameters: 10 with
         dwell, 6 without).
@@ -136,6 +160,9 @@ class EndpointEstimator:
 
     def __init__(
         self,
+        method: str = "importance",
+        n_draws: int = 1000,
+        min_ess: float = 400.0,
         n_walkers: int = 32,
         n_steps: int = 600,
         n_burn: int = 100,
@@ -151,6 +178,9 @@ class EndpointEstimator:
         thin: int = 1,
         random_state=None,
     ) -> None:
+        self.method = method
+        self.n_draws = n_draws
+        self.min_ess = min_ess
         self.n_walkers = n_walkers
         self.n_steps = n_steps
         self.n_burn = n_burn
@@ -168,6 +198,10 @@ class EndpointEstimator:
 
     # ---- checks ------------------------------------------------------------------
     def _check_params(self) -> tuple[tuple[float, float], tuple[float, float] | None]:
+        if self.method not in ("importance", "emcee"):
+            raise ValueError(f'Expected method "importance" or "emcee", got {self.method!r}')
+        if int(self.n_draws) < 100:
+            raise ValueError(f"Expected n_draws >= 100, got {self.n_draws}")
         if not isinstance(self.dwell, (bool, np.bool_)):
             raise ValueError(f"Expected dwell True or False, got {self.dwell!r}")
         n_min = 10 if self.dwell else 6
@@ -248,68 +282,54 @@ class EndpointEstimator:
         # range, for huge takes), the sampling on bins fine for the sigmas near it.
         s_min = float(self.sigma_bounds[0])
         width0 = max(BIN_FRACTION * s_min, 1e-5 * (x[-1] - x[0]))
-        t0 = start_point(posterior(width0), x)
-        self.bin_width_ = max(BIN_FRACTION * max(float(np.exp(t0[2])), s_min), width0)
-        post = posterior(self.bin_width_)
+        fast = None
+        if self.method == "importance":
+            fast = fit_importance(posterior, x, width0, s_min, rng, int(self.n_draws))
+        res = None if fast is None else fast.result
+        if res is not None and res.pareto_k < PARETO_K_MAX and res.ess >= self.min_ess:
+            t0, post, self.bin_width_ = fast.start, fast.post, fast.bin_width
+            target = _Unbounded(post)
+            self.method_ = "importance"
+            self.pareto_k_, self.ess_ = float(res.pareto_k), float(res.ess)
+            n = res.draws.shape[0]
+            # Draws per effective draw: what tau is to a chain (ESS = draws / tau).
+            self.autocorr_time_ = np.full(post.ndim, n / res.ess)
+            self.n_steps_ = n
+            self.converged_ = True
+            self.acceptance_fraction_ = float(np.mean(np.isfinite(res.log_prob)))
+            theta = target.to_theta(res.draws)
+            theta[:, 2] = np.exp(theta[:, 2])
+            q = weighted_quantiles(theta, res.weights, [0.025, 0.5, 0.975])
+            # An equally weighted sample of the posterior (systematic resampling).
+            cdf = np.cumsum(res.weights)
+            pick = np.searchsorted(cdf, (rng.random() + np.arange(n)) / n * cdf[-1])
+            pick = np.minimum(pick, n - 1)
+            self.chain_ = theta[pick]
+            self.log_prob_ = res.log_prob[pick] - target.log_jacobian(res.draws[pick])
+        else:
+            if res is not None:
+                self.pareto_k_, self.ess_ = float(res.pareto_k), float(res.ess)
+            else:
+                self.pareto_k_, self.ess_ = np.nan, np.nan
+            t0 = start_point(posterior(width0), x)
+            self.bin_width_ = max(BIN_FRACTION * max(float(np.exp(t0[2])), s_min), width0)
+            post = posterior(self.bin_width_)
+            ch = run_chain(
+                post, t0, x.size, rng, n_walkers=self.n_walkers, n_steps=self.n_steps,
+                n_burn=self.n_burn, max_steps=self.max_steps, thin=self.thin,
+                factor=AUTOCORR_FACTOR,
+            )  # fmt: skip
+            self.method_ = "emcee"
+            self.autocorr_time_ = ch.autocorr_time
+            self.n_steps_ = ch.n_steps
+            self.converged_ = ch.converged
+            self.acceptance_fraction_ = ch.acceptance_fraction
+            self.log_prob_ = ch.log_prob
+            flat = _Unbounded(post).to_theta(ch.draws)
+            flat[:, 2] = np.exp(flat[:, 2])
+            self.chain_ = flat
+            q = np.percentile(flat, [2.5, 50.0, 97.5], axis=0)
         self.n_bins_ = int(post.x.size)
-        nd = post.ndim
-        nw = int(self.n_walkers)
-        s0 = np.exp(t0[2])
-        # Small ball: a fraction of the posterior width of an endpoint, ~ max(s, range/n),
-        # and of a weight, ~ sqrt(w / n).
-        width = max(s0, (t0[1] - t0[0]) / x.size)
-        spread = np.r_[
-            0.1 * width, 0.1 * width, 0.02, 0.1 * np.sqrt((t0[3:] + 1.0 / x.size) / x.size)
-        ]
-
-        def ball(scale, k):
-            p = t0 + scale * rng.standard_normal((k, nd))
-            p[:, 3:] = np.abs(p[:, 3:])  # reflected at w = 0
-            return p
-
-        p0 = ball(spread, nw)
-        bad = ~np.isfinite(post(p0))
-        for _ in range(100):
-            if not bad.any():
-                break
-            p0[bad] = ball(0.1 * spread, int(bad.sum()))
-            bad = ~np.isfinite(post(p0))
-        p0[bad] = t0
-
-        import emcee
-
-        moves = [(emcee.moves.DEMove(), 0.9), (emcee.moves.StretchMove(), 0.1)]
-        target = _Unbounded(post)
-        sampler = emcee.EnsembleSampler(nw, nd, target, vectorize=True, moves=moves)
-        sampler.random_state = np.random.RandomState(int(rng.integers(2**31 - 1))).get_state()
-        state = target.from_theta(p0)
-        if int(self.n_burn) > 0:
-            state = sampler.run_mcmc(state, int(self.n_burn))
-            sampler.reset()
-        sampler.run_mcmc(state, int(self.n_steps))
-        n_max = 3 * int(self.n_steps) if self.max_steps is None else int(self.max_steps)
-        while True:  # extend a chain that is too short, up to `max_steps`
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore")
-                tau = np.asarray(sampler.get_autocorr_time(tol=0), dtype=float)
-            tmax = float(np.max(tau)) if np.all(np.isfinite(tau)) else np.inf
-            n_done = sampler.iteration
-            if n_done >= AUTOCORR_FACTOR * tmax or n_done >= n_max:
-                break
-            want = AUTOCORR_FACTOR * tmax * 1.1 if np.isfinite(tmax) else n_max
-            sampler.run_mcmc(None, int(min(n_max, max(want, n_done + 100))) - n_done)
-        self.autocorr_time_ = tau
-        self.n_steps_ = int(n_done)
-        self.converged_ = bool(n_done >= AUTOCORR_FACTOR * tmax)
-        self.acceptance_fraction_ = float(np.mean(sampler.acceptance_fraction))
-
-        thin = max(int(self.thin), 1)
-        flat_u = sampler.get_chain(flat=True, thin=thin)
-        self.log_prob_ = sampler.get_log_prob(flat=True, thin=thin) - target.log_jacobian(flat_u)
-        flat = target.to_theta(flat_u)
-        flat[:, 2] = np.exp(flat[:, 2])
-        self.chain_ = flat
-        q = np.percentile(flat, [2.5, 50.0, 97.5], axis=0)
         self.lower_, self.upper_, self.sigma_ = (float(v) for v in q[1, :3])
         self.lower_interval_ = q[[0, 2], 0]
         self.upper_interval_ = q[[0, 2], 1]
@@ -341,6 +361,7 @@ class EndpointEstimator:
             self.outlier_share_ = 0.0
         self.sigma_at_bound_ = bool(self.sigma_interval_[1] > 0.95 * self.sigma_bounds[1])
         if not self.converged_:
+            tmax = float(np.max(self.autocorr_time_))
             warnings.warn(
                 f"MCMC chain of {self.n_steps_} steps is shorter than "
                 f"{AUTOCORR_FACTOR:g} autocorrelation times (max tau = {tmax:.1f} steps); "

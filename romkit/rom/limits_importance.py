@@ -1,0 +1,475 @@
+"""Learnt joint limits, the fast method: importance sampling of the endpoint posterior.
+
+The posterior is the one `romkit.rom.limits_posterior` defines (same model, priors,
+outliers, binned statistics), in the sampler's coordinates ``u = (L, U, logit of log
+sigma[, wL, wU])`` (`_Unbounded`, Jacobian included), where it is close to a normal.
+
+Method
+------
+1. The mode of the posterior in ``u``: damped Newton steps from the start point (the
+   posterior maximum of `start_point`), gradient and Hessian by central differences,
+   all the stencil's points in one vectorised call, several step lengths tried at once.
+2. A proposal: a multivariate Student-t (``df = 5``, heavier tails than the posterior)
+   centred on the mode with the scale ``1.2**2 inv(-H)`` (the Laplace approximation,
+   widened). ``n_draws`` draws are evaluated in one vectorised call and weighted by
+   ``p(u) / q(u)``.
+3. If that is not good enough (Pareto ``k`` >= 0.5 or an effective sample size below
+   half the draws), a second t proposal with the weighted mean and covariance of the first
+   draws; both sets are kept and weighted by the mixture ``(q1 + q2) / 2`` (multiple
+   importance sampling with the balance heuristic, unbiased whatever either proposal).
+4. Pareto-smoothed weights (PSIS, Vehtari et al. 2024): the largest ``M = min(N / 5,
+   3 sqrt(N))`` weights are replaced by the quantiles of a generalised Pareto fitted to
+   them (Zhang & Stephens 2009); its shape ``k`` is the diagnostic. With ``k < 0.7`` the
+   weighted quantiles are reliable (the paper's threshold for ``N`` of a few thousand);
+   `EndpointEstimator` falls back to emcee otherwise, or when the effective sample size
+   ``(sum w)**2 / sum w**2`` is below its ``min_ess``.
+
+Reported values are weighted medians and 2.5 / 97.5 % quantiles of the draws.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.special import gammaln
+
+from romkit.rom.limits_likelihood import BIN_FRACTION
+from romkit.rom.limits_posterior import _LogPosterior, _Unbounded, start_point
+
+__all__ = [
+    "ImportanceFit",
+    "ImportanceResult",
+    "fit_importance",
+    "importance_sample",
+    "pareto_smooth",
+    "posterior_mode",
+    "weighted_quantiles",
+]
+
+#: Degrees of freedom of the t proposals.
+PROPOSAL_DF = 5.0
+#: Widening of the Laplace scale in the first proposal.
+PROPOSAL_WIDEN = 1.2
+
+
+@dataclass(frozen=True)
+class ImportanceResult:
+    """Weighted posterior draws and their diagnostics.
+
+    Parameters
+    ----------
+    draws : ndarray, shape (n, k)
+        Draws in the sampler's coordinates.
+    log_prob : ndarray, shape (n,)
+        Log target density of each draw (``-inf`` outside the prior).
+    weights : ndarray, shape (n,)
+        Normalised, Pareto-smoothed importance weights (sum 1).
+    ess : float
+        Effective sample size ``1 / sum(weights**2)``.
+    pareto_k : float
+        Shape of the generalised Pareto fitted to the largest raw weights.
+    stages : int
+        Proposals used (1 or 2).
+    """
+
+    draws: np.ndarray
+    log_prob: np.ndarray
+    weights: np.ndarray
+    ess: float
+    pareto_k: float
+    stages: int
+
+
+def _stencil(k: int) -> np.ndarray:
+    """Offsets (in steps) of the central-difference gradient and Hessian, shape (m, k)."""
+    rows = [np.zeros(k)]
+    eye = np.eye(k)
+    for i in range(k):
+        rows += [eye[i], -eye[i]]
+    for i in range(k):
+        for j in range(i + 1, k):
+            for si, sj in ((1, 1), (1, -1), (-1, 1), (-1, -1)):
+                rows.append(si * eye[i] + sj * eye[j])
+    return np.array(rows)
+
+
+def _grad_hess(f: Callable, u: np.ndarray, h: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
+    """Value, gradient and Hessian of `f` at `u` by central differences of steps `h`."""
+    k = u.size
+    st = _stencil(k)
+    v = f(u + st * h)
+    f0 = v[0]
+    fp, fm = v[1 : 2 * k + 1 : 2], v[2 : 2 * k + 1 : 2]
+    g = (fp - fm) / (2 * h)
+    H = np.diag((fp - 2 * f0 + fm) / (h * h))
+    at = 2 * k + 1
+    for i in range(k):
+        for j in range(i + 1, k):
+            pp, pm, mp, mm = v[at : at + 4]
+            H[i, j] = H[j, i] = (pp - pm - mp + mm) / (4 * h[i] * h[j])
+            at += 4
+    return float(f0), g, H
+
+
+def posterior_mode(
+    f: Callable, u0: np.ndarray, h: np.ndarray, max_iter: int = 30
+) -> tuple[np.ndarray, np.ndarray, bool]:
+    """Mode of a smooth log density and its negative Hessian there (damped Newton).
+
+    Parameters
+    ----------
+    f : callable
+        Vectorised log density, ``f(u)`` with `u` of shape (m, k) -> shape (m,).
+    u0 : ndarray, shape (k,)
+        Start, close to the mode.
+    h : ndarray, shape (k,)
+        First finite-difference steps (about a tenth of the posterior scale); refined to
+        a fifth of the Laplace standard deviations.
+    max_iter : int
+        Newton iterations at most.
+
+    Returns
+    -------
+    mode : ndarray, shape (k,)
+    neg_hessian : ndarray, shape (k, k)
+        ``-H`` at the mode (positive definite when `ok`).
+    ok : bool
+        The stencil is finite and ``-H`` positive definite at the returned point.
+    """
+    u = np.array(u0, dtype=float)
+    h = np.array(h, dtype=float)
+    reach = 20.0 * h  # trust region: at most this far per iteration
+    steps = np.array([1.0, 0.5, 0.25, 0.1, 0.03, 0.01])
+    A = np.eye(u.size)
+    ok = False
+    for _ in range(max_iter):
+        for _shrink in range(4):  # a stencil across a prior wall: smaller steps
+            f0, g, H = _grad_hess(f, u, h)
+            if np.isfinite(f0) and np.all(np.isfinite(g)) and np.all(np.isfinite(H)):
+                break
+            h = h / 4
+        else:
+            return u, -H, False
+        A = -H
+        try:
+            np.linalg.cholesky(A)
+            ok = True
+            delta = np.linalg.solve(A, g)
+        except np.linalg.LinAlgError:
+            ok = False
+            # Not concave here: a gradient step scaled by the steps.
+            delta = g * h * h / max(np.max(np.abs(g * h)), 1e-300)
+        delta = delta * min(1.0, 1.0 / float(np.max(np.abs(delta) / reach)))
+        cand = u + steps[:, None] * delta
+        fc = f(cand)
+        best = int(np.argmax(fc))
+        sd = np.sqrt(np.clip(np.diag(np.linalg.inv(A)), 1e-300, None)) if ok else h * 10
+        if not fc[best] > f0:
+            if ok:
+                h = np.clip(0.2 * sd, 1e-3 * h, 10 * h)  # refine the steps, stop
+                f0, g, H = _grad_hess(f, u, h)
+                A = -H
+                try:
+                    np.linalg.cholesky(A)
+                except np.linalg.LinAlgError:
+                    ok = False
+            break
+        u = cand[best]
+        h = np.clip(0.2 * sd, 1e-3 * h, 10 * h) if ok else h
+        if ok and fc[best] - f0 < 1e-6 and np.all(np.abs(steps[best] * delta) < 1e-3 * sd):
+            break
+    return u, A, ok
+
+
+def _log_t(z: np.ndarray, chol: np.ndarray, df: float) -> np.ndarray:
+    """Log density of a multivariate t at points `z - centre` (rows) given the Cholesky factor."""
+    k = chol.shape[0]
+    y = np.linalg.solve(chol, z.T)
+    q = np.sum(y * y, axis=0)
+    logdet = np.sum(np.log(np.diag(chol)))
+    return (
+        gammaln((df + k) / 2)
+        - gammaln(df / 2)
+        - 0.5 * k * np.log(df * np.pi)
+        - logdet
+        - 0.5 * (df + k) * np.log1p(q / df)
+    )
+
+
+def _t_draws(rng: np.random.Generator, n: int, centre, chol, df) -> np.ndarray:
+    k = centre.size
+    z = rng.standard_normal((n, k)) @ chol.T
+    g = rng.chisquare(df, size=(n, 1)) / df
+    return centre + z / np.sqrt(g)
+
+
+def _gpd_fit(x: np.ndarray) -> tuple[float, float]:
+    """Shape ``k`` of a generalised Pareto fitted to exceedances `x` > 0 (Zhang & Stephens).
+
+    The empirical-Bayes estimate of Zhang & Stephens (2009): a grid of ``theta`` values,
+    each with its profile shape ``k(theta) = -mean(log1p(-theta x))`` and profile
+    likelihood, averaged with the likelihood weights; then the weak prior of Vehtari et
+    al. (2024) shrinking ``k`` towards 0.5 with weight 10 samples. Returns ``(k, scale)``
+    in the convention ``F(x) = 1 - (1 + k x / scale)**(-1 / k)`` (``k > 0``: heavy tail).
+    """
+    x = np.sort(np.asarray(x, dtype=float))
+    n = x.size
+    m = 30 + int(np.sqrt(n))
+    j = np.arange(1, m + 1)
+    quart = x[max(int(n / 4 + 0.5) - 1, 0)]
+    theta = 1.0 / x[-1] + (1.0 - np.sqrt(m / (j - 0.5))) / (3.0 * quart)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        kk = -np.mean(np.log1p(-theta[:, None] * x[None, :]), axis=1)
+        ll = n * (np.log(theta / kk) + kk - 1.0)
+    good = np.isfinite(ll)
+    if not np.any(good):
+        return np.inf, np.nan
+    theta, ll = theta[good], ll[good]
+    w = np.exp(ll - ll.max())
+    w /= w.sum()
+    th = float(np.sum(theta * w))
+    # Zhang & Stephens' shape is -k of the convention above; their theta is -k / scale.
+    k = float(np.mean(np.log1p(-th * x)))
+    scale = -k / th if th != 0 else float(np.mean(x))
+    return (n * k + 10 * 0.5) / (n + 10), scale
+
+
+def pareto_smooth(log_w: np.ndarray) -> tuple[np.ndarray, float]:
+    """Pareto-smoothed normalised importance weights and the Pareto shape ``k``.
+
+    Parameters
+    ----------
+    log_w : ndarray, shape (n,)
+        Log raw weights (``-inf`` allowed).
+
+    Returns
+    -------
+    weights : ndarray, shape (n,)
+        Smoothed weights, sum 1.
+    k : float
+        Pareto shape of the largest ``M = min(n / 5, 3 sqrt(n))`` weights; ``inf`` when
+        fewer than 2 weights are positive.
+    """
+    log_w = np.asarray(log_w, dtype=float)
+    n = log_w.size
+    fin = np.isfinite(log_w)
+    if fin.sum() < 2:
+        return np.where(fin, 1.0, 0.0) / max(fin.sum(), 1), np.inf
+    w = np.zeros(n)
+    w[fin] = np.exp(log_w[fin] - log_w[fin].max())
+    m = int(min(n / 5, 3 * np.sqrt(n)))
+    order = np.argsort(w)
+    tail, cut = order[-m:], w[order[-m - 1]]
+    exceed = w[tail] - cut
+    if m < 5 or cut <= 0 or not np.all(exceed > 0):
+        k = np.inf if cut <= 0 else 0.0
+    else:
+        k, sigma = _gpd_fit(exceed)
+        if np.isfinite(k) and sigma > 0:
+            # Replace the tail by the fitted quantiles, truncated at the largest raw weight.
+            p = (np.arange(1, m + 1) - 0.5) / m
+            q = sigma / k * ((1.0 - p) ** (-k) - 1.0) if abs(k) > 1e-8 else -sigma * np.log1p(-p)
+            w[tail] = np.minimum(cut + q, w.max())
+    return w / w.sum(), float(k)
+
+
+def importance_sample(
+    f: Callable,
+    mode: np.ndarray,
+    neg_hessian: np.ndarray,
+    rng: np.random.Generator,
+    n_draws: int,
+) -> ImportanceResult:
+    """Importance draws of a log density around its mode (t proposals, see the module).
+
+    Parameters
+    ----------
+    f : callable
+        Vectorised log target density, shape (m, k) -> (m,).
+    mode : ndarray, shape (k,)
+    neg_hessian : ndarray, shape (k, k)
+        Positive definite ``-H`` at `mode`.
+    rng : numpy Generator
+    n_draws : int
+        Draws per proposal.
+
+    Returns
+    -------
+    ImportanceResult
+    """
+    cov = PROPOSAL_WIDEN**2 * np.linalg.inv(neg_hessian)
+    chol1 = np.linalg.cholesky(0.5 * (cov + cov.T))
+    u1 = _t_draws(rng, n_draws, mode, chol1, PROPOSAL_DF)
+    lp1 = f(u1)
+    lq1 = _log_t(u1 - mode, chol1, PROPOSAL_DF)
+    w, k = pareto_smooth(lp1 - lq1)
+    ess = 1.0 / float(np.sum(w * w))
+    if k < 0.5 and ess >= 0.5 * n_draws:
+        return ImportanceResult(u1, lp1, w, ess, k, 1)
+    # Second proposal: the first draws' weighted moments (raw weights: the smoothed
+    # ones would do as well; the first proposal stays in the mixture).
+    mean = w @ u1
+    d = u1 - mean
+    cov2 = (d * w[:, None]).T @ d * PROPOSAL_WIDEN**2
+    try:
+        chol2 = np.linalg.cholesky(0.5 * (cov2 + cov2.T) + 1e-12 * np.diag(np.diag(cov)))
+    except np.linalg.LinAlgError:
+        return ImportanceResult(u1, lp1, w, ess, k, 1)
+    u2 = _t_draws(rng, n_draws, mean, chol2, PROPOSAL_DF)
+    lp2 = f(u2)
+    u = np.vstack([u1, u2])
+    lp = np.r_[lp1, lp2]
+    lq = np.logaddexp(
+        _log_t(u - mode, chol1, PROPOSAL_DF), _log_t(u - mean, chol2, PROPOSAL_DF)
+    ) - np.log(2.0)
+    w, k = pareto_smooth(lp - lq)
+    return ImportanceResult(u, lp, w, 1.0 / float(np.sum(w * w)), k, 2)
+
+
+def weighted_quantiles(x: np.ndarray, w: np.ndarray, q) -> np.ndarray:
+    """Quantiles of weighted draws, column by column (midpoint rule of the sorted weights).
+
+    Parameters
+    ----------
+    x : ndarray, shape (n, k)
+    w : ndarray, shape (n,)
+        Weights, sum 1.
+    q : array-like, shape (p,)
+        Probabilities in [0, 1].
+
+    Returns
+    -------
+    ndarray, shape (p, k)
+    """
+    q = np.asarray(q, dtype=float)
+    out = np.empty((q.size, x.shape[1]))
+    for c in range(x.shape[1]):
+        order = np.argsort(x[:, c])
+        xs, ws = x[order, c], w[order]
+        cdf = np.cumsum(ws) - 0.5 * ws
+        out[:, c] = np.interp(q, cdf, xs)
+    return out
+
+
+class _Centred:
+    """The sampler's log-posterior in ``v = (c, log(U - L), u2[, wL, wU])``, ``c = (L + U) / 2``.
+
+    Wraps `_Unbounded` (``u = (L, U, u2, ...)``) with the log-Jacobian ``log(U - L)``:
+    the same posterior, without the wall ``L < U`` (which the posterior maximum touches
+    when ``U - L`` is below ``sigma``: then only ``U - L``'s volume keeps it away).
+    """
+
+    def __init__(self, target: _Unbounded) -> None:
+        self.target = target
+
+    @staticmethod
+    def to_u(v: np.ndarray) -> np.ndarray:
+        v = np.atleast_2d(np.asarray(v, dtype=float))
+        u = v.copy()
+        half = 0.5 * np.exp(v[:, 1])
+        u[:, 0], u[:, 1] = v[:, 0] - half, v[:, 0] + half
+        return u
+
+    @staticmethod
+    def from_u(u: np.ndarray) -> np.ndarray:
+        u = np.atleast_2d(np.asarray(u, dtype=float))
+        v = u.copy()
+        v[:, 0] = 0.5 * (u[:, 0] + u[:, 1])
+        v[:, 1] = np.log(np.maximum(u[:, 1] - u[:, 0], 1e-12))
+        return v
+
+    def __call__(self, v: np.ndarray) -> np.ndarray:
+        v = np.atleast_2d(np.asarray(v, dtype=float))
+        with np.errstate(over="ignore"):
+            return self.target(self.to_u(v)) + v[:, 1]
+
+
+@dataclass(frozen=True)
+class ImportanceFit:
+    """Importance draws with the posterior they sample and its mode.
+
+    Parameters
+    ----------
+    result : ImportanceResult
+        The draws, weights and diagnostics.
+    start : ndarray, shape (k,)
+        The mode in the sampler's coordinates, as ``(L, U, log sigma[, wL, wU])``.
+    post : _LogPosterior
+        The posterior (on bins of `bin_width`).
+    bin_width : float
+        Bin width of the posterior's statistics (radians).
+    """
+
+    result: ImportanceResult
+    start: np.ndarray
+    post: _LogPosterior
+    bin_width: float
+
+
+def fit_importance(
+    posterior: Callable[[float], _LogPosterior],
+    x: np.ndarray,
+    width0: float,
+    sigma_min: float,
+    rng: np.random.Generator,
+    n_draws: int,
+) -> ImportanceFit | None:
+    """Mode, Laplace scale and importance draws of one angle's endpoint posterior.
+
+    Parameters
+    ----------
+    posterior : callable
+        ``posterior(bin_width)`` builds the posterior on bins of that width.
+    x : ndarray, shape (n,)
+        The samples, sorted.
+    width0 : float
+        The finest bin width (radians).
+    sigma_min : float
+        Lower bound of ``sigma``.
+    rng : numpy Generator
+    n_draws : int
+        Draws per proposal.
+
+    Returns
+    -------
+    ImportanceFit or None
+        None when no concave mode was found (the caller falls back to emcee).
+
+    Notes
+    -----
+    The start is `start_point` on coarse bins (``BIN_FRACTION`` of 1/50 of the data's
+    range, or `width0`): cheap, and close to the mode; the mode is then polished on bins
+    of ``BIN_FRACTION * sigma`` (the posterior the draws are weighted by), rebinned once
+    more when the polished ``sigma`` is much smaller than the bins assumed.
+    """
+    n = x.size
+    span = float(x[-1] - x[0])
+    bw = max(width0, BIN_FRACTION * span / 50.0)
+    t0 = start_point(posterior(bw), x)
+    for _ in range(3):
+        bw_new = max(BIN_FRACTION * max(float(np.exp(t0[2])), sigma_min), width0)
+        if bw_new >= 0.7 * bw and _ > 0:
+            break
+        bw = bw_new
+        post = posterior(bw)
+        target = _Unbounded(post)
+        centred = _Centred(target)
+        u0 = target.from_theta(t0)[0]
+        u0[2] = np.clip(u0[2], -6.0, 6.0)
+        v0 = centred.from_u(u0)[0]
+        width = max(float(np.exp(t0[2])), (t0[1] - t0[0]) / n)
+        dv = min(0.1 * width / max(t0[1] - t0[0], 1e-12), 0.5)
+        h = np.r_[0.1 * width, dv, 0.1, 0.1 * np.sqrt((np.abs(t0[3:]) + 1.0 / n) / n)]
+        v, A, ok = posterior_mode(centred, v0, h)
+        if not ok:
+            return None
+        t0 = target.to_theta(centred.to_u(v))[0]
+    res = importance_sample(centred, v, A, rng, n_draws)
+    # Back to the sampler's coordinates (the Jacobian's term removed from log_prob).
+    res = ImportanceResult(
+        draws=centred.to_u(res.draws), log_prob=res.log_prob - res.draws[:, 1],
+        weights=res.weights, ess=res.ess, pareto_k=res.pareto_k, stages=res.stages,
+    )  # fmt: skip
+    return ImportanceFit(result=res, start=t0, post=post, bin_width=bw)
