@@ -447,7 +447,7 @@ def fit_importance(
     n = x.size
     span = float(x[-1] - x[0])
     bw = max(width0, BIN_FRACTION * span / 50.0)
-    t0 = start_point(posterior(bw), x)
+    t0 = start_point(posterior(bw), x, xatol=1e-3, fatol=0.05)
     for _ in range(3):
         bw_new = max(BIN_FRACTION * max(float(np.exp(t0[2])), sigma_min), width0)
         if bw_new >= 0.7 * bw and _ > 0:

@@ -268,7 +268,9 @@ class _Unbounded:
         return self.post(self.to_theta(u)) + self.log_jacobian(u)
 
 
-def start_point(post: _LogPosterior, x: np.ndarray) -> np.ndarray:
+def start_point(
+    post: _LogPosterior, x: np.ndarray, xatol: float = 1e-6, fatol: float = 1e-4
+) -> np.ndarray:
     """Posterior maximum from the best trimmed min/max pair, as ``(L, U, log s[, w])``.
 
     Parameters
@@ -277,6 +279,9 @@ def start_point(post: _LogPosterior, x: np.ndarray) -> np.ndarray:
         The posterior of the sorted samples `x`.
     x : ndarray, shape (n,)
         The samples, sorted.
+    xatol, fatol : float
+        Nelder-Mead's tolerances in the parameters and the log-posterior (looser for a
+        start that is polished afterwards, as the importance sampler's).
 
     Returns
     -------
@@ -335,8 +340,8 @@ def start_point(post: _LogPosterior, x: np.ndarray) -> np.ndarray:
         method="Nelder-Mead",
         options={
             "initial_simplex": simplex,
-            "xatol": 1e-6,
-            "fatol": 1e-4,
+            "xatol": xatol,
+            "fatol": fatol,
             "maxiter": 1000 * post.ndim,
         },
     )
