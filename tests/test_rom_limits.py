@@ -209,7 +209,7 @@ def test_outliers_do_not_drag_the_endpoints():
 def test_short_chain_warns():
     rng = np.random.default_rng(3)
     x, _ = noisy_uniform(rng, 500, 0.0, 1.0, 0.02)
-    est = EndpointEstimator(n_steps=40, n_burn=0, random_state=0)
+    est = EndpointEstimator(method="emcee", n_steps=40, n_burn=0, random_state=0)
     with pytest.warns(ConvergenceWarning, match="autocorrelation"):
         est.fit(x)
     assert not est.converged_
@@ -221,13 +221,15 @@ def test_short_chain_warns():
 def test_seeded_runs_are_reproducible():
     rng = np.random.default_rng(4)
     x, _ = noisy_uniform(rng, 300, 0.0, 1.0, 0.02)
-    kw = dict(n_steps=100, n_burn=20, random_state=123)
-    with _no_check():
-        a = EndpointEstimator(**kw).fit(x)
-        b = EndpointEstimator(**kw).fit(x)
-        c = EndpointEstimator(**{**kw, "random_state": 124}).fit(x)
-    np.testing.assert_array_equal(a.chain_, b.chain_)
-    assert not np.array_equal(a.chain_, c.chain_)
+    for method in ("importance", "emcee"):
+        kw = dict(method=method, n_steps=100, n_burn=20, max_steps=100, random_state=123)
+        with _no_check():
+            a = EndpointEstimator(**kw).fit(x)
+            b = EndpointEstimator(**kw).fit(x)
+            c = EndpointEstimator(**{**kw, "random_state": 124}).fit(x)
+        assert a.method_ == method
+        np.testing.assert_array_equal(a.chain_, b.chain_)
+        assert not np.array_equal(a.chain_, c.chain_)
 
 
 def test_walkers_stay_in_the_prior_and_chain_is_positive():
@@ -257,6 +259,8 @@ def test_clinical_prior_pulls_towards_reference_with_little_data():
     "kw",
     [
         {"n_walkers": 4},
+        {"method": "nuts"},
+        {"n_draws": 10},
         {"outlier_fraction": 1.0},
         {"prior": "jeffreys"},
         {"physical_bounds": (1.0, 0.0)},
@@ -348,7 +352,9 @@ def test_estimate_limits_warns_once_for_short_chains():
     rng = np.random.default_rng(11)
     V = rng.uniform(0, 1, (300, 2))
     with pytest.warns(ConvergenceWarning, match=r"\['a', 'b'\]"):
-        learnt = estimate_limits(V, ("a", "b"), n_steps=30, n_burn=0, random_state=0)
+        learnt = estimate_limits(
+            V, ("a", "b"), method="emcee", n_steps=30, n_burn=0, random_state=0
+        )
     assert not np.any(learnt.converged)
 
 

@@ -13,10 +13,11 @@ Method
    centred on the mode with the scale ``1.2**2 inv(-H)`` (the Laplace approximation,
    widened). ``n_draws`` draws are evaluated in one vectorised call and weighted by
    ``p(u) / q(u)``.
-3. If that is not good enough (Pareto ``k`` >= 0.5 or an effective sample size below
-   half the draws), a second t proposal with the weighted mean and covariance of the first
-   draws; both sets are kept and weighted by the mixture ``(q1 + q2) / 2`` (multiple
-   importance sampling with the balance heuristic, unbiased whatever either proposal).
+3. While that is not good enough (Pareto ``k`` >= 0.5 or an effective sample size below
+   half the draws), up to 4 proposals in all: a further t proposal with the weighted mean
+   and covariance (widened) of all the draws so far; all the sets are kept and weighted
+   by the equal mixture of the proposals (multiple importance sampling with the balance
+   heuristic: unbiased whatever the proposals; adaptive importance sampling).
 4. Pareto-smoothed weights (PSIS, Vehtari et al. 2024): the largest ``M = min(N / 5,
    3 sqrt(N))`` weights are replaced by the quantiles of a generalised Pareto fitted to
    them (Zhang & Stephens 2009); its shape ``k`` is the diagnostic. With ``k < 0.7`` the
@@ -281,6 +282,7 @@ def importance_sample(
     neg_hessian: np.ndarray,
     rng: np.random.Generator,
     n_draws: int,
+    max_stages: int = 4,
 ) -> ImportanceResult:
     """Importance draws of a log density around its mode (t proposals, see the module).
 
@@ -294,38 +296,40 @@ def importance_sample(
     rng : numpy Generator
     n_draws : int
         Draws per proposal.
+    max_stages : int
+        Proposals at most (the first at the mode, the others moment-matched).
 
     Returns
     -------
     ImportanceResult
     """
     cov = PROPOSAL_WIDEN**2 * np.linalg.inv(neg_hessian)
-    chol1 = np.linalg.cholesky(0.5 * (cov + cov.T))
-    u1 = _t_draws(rng, n_draws, mode, chol1, PROPOSAL_DF)
-    lp1 = f(u1)
-    lq1 = _log_t(u1 - mode, chol1, PROPOSAL_DF)
-    w, k = pareto_smooth(lp1 - lq1)
-    ess = 1.0 / float(np.sum(w * w))
-    if k < 0.5 and ess >= 0.5 * n_draws:
-        return ImportanceResult(u1, lp1, w, ess, k, 1)
-    # Second proposal: the first draws' weighted moments (raw weights: the smoothed
-    # ones would do as well; the first proposal stays in the mixture).
-    mean = w @ u1
-    d = u1 - mean
-    cov2 = (d * w[:, None]).T @ d * PROPOSAL_WIDEN**2
-    try:
-        chol2 = np.linalg.cholesky(0.5 * (cov2 + cov2.T) + 1e-12 * np.diag(np.diag(cov)))
-    except np.linalg.LinAlgError:
-        return ImportanceResult(u1, lp1, w, ess, k, 1)
-    u2 = _t_draws(rng, n_draws, mean, chol2, PROPOSAL_DF)
-    lp2 = f(u2)
-    u = np.vstack([u1, u2])
-    lp = np.r_[lp1, lp2]
-    lq = np.logaddexp(
-        _log_t(u - mode, chol1, PROPOSAL_DF), _log_t(u - mean, chol2, PROPOSAL_DF)
-    ) - np.log(2.0)
-    w, k = pareto_smooth(lp - lq)
-    return ImportanceResult(u, lp, w, 1.0 / float(np.sum(w * w)), k, 2)
+    centres = [np.asarray(mode, dtype=float)]
+    chols = [np.linalg.cholesky(0.5 * (cov + cov.T))]
+    u = np.empty((0, centres[0].size))
+    lp = np.empty(0)
+    while True:
+        new = _t_draws(rng, n_draws, centres[-1], chols[-1], PROPOSAL_DF)
+        u, lp = np.vstack([u, new]), np.r_[lp, f(new)]
+        # Balance heuristic: every draw weighted by the mixture of all proposals so far.
+        lq = np.logaddexp.reduce(
+            [_log_t(u - c, L, PROPOSAL_DF) for c, L in zip(centres, chols, strict=True)], axis=0
+        ) - np.log(len(centres))
+        w, k = pareto_smooth(lp - lq)
+        ess = 1.0 / float(np.sum(w * w))
+        if (k < 0.5 and ess >= 0.5 * u.shape[0]) or len(centres) == max_stages:
+            break
+        # Next proposal: the weighted moments of all draws so far, widened.
+        mean = w @ u
+        d = u - mean
+        cov_w = (d * w[:, None]).T @ d * PROPOSAL_WIDEN**2
+        try:
+            chol = np.linalg.cholesky(0.5 * (cov_w + cov_w.T) + 1e-12 * np.diag(np.diag(cov)))
+        except np.linalg.LinAlgError:
+            break
+        centres.append(mean)
+        chols.append(chol)
+    return ImportanceResult(u, lp, w, ess, k, len(centres))
 
 
 def weighted_quantiles(x: np.ndarray, w: np.ndarray, q) -> np.ndarray:
