@@ -58,9 +58,14 @@ def fit_default_model(root: str | Path | None = None, *, jobs: int = 1) -> FitRe
         paths = [Path(root) / p for p in DEFAULT_TAKES]
     # Only the arms that explore (a one-arm take's other arm idles).
     sides = [tuple(read_truth(p)[1]["sides"]) for p in paths]
-    # Longer chains than `romkit fit`'s default, so every angle's chain converges.
+    # More importance draws than `romkit fit`'s default (a smaller Monte Carlo error), and
+    # long chains should an angle fall back to emcee, so every angle converges.
     result = fit_takes(
-        paths, sides_per_take=sides, random_state=0, limit_params={"n_steps": 4000}, jobs=jobs
+        paths,
+        sides_per_take=sides,
+        random_state=0,
+        limit_params={"n_draws": 4000, "n_steps": 4000},
+        jobs=jobs,
     )
     if result.model is None:
         raise ValueError(f"no default take could be fitted from {paths}")
