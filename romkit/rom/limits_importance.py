@@ -14,7 +14,7 @@ Method
    widened). ``n_draws`` draws are evaluated in one vectorised call and weighted by
    ``p(u) / q(u)``.
 3. While that is not good enough (Pareto ``k`` >= 0.5 or an effective sample size below
-   half the draws), up to 4 proposals in all: a further t proposal with the weighted mean
+   half the draws), up to 6 proposals in all: a further t proposal with the weighted mean
    and covariance (widened) of all the draws so far; all the sets are kept and weighted
    by the equal mixture of the proposals (multiple importance sampling with the balance
    heuristic: unbiased whatever the proposals; adaptive importance sampling).
@@ -38,6 +38,7 @@ from scipy.special import gammaln
 
 from romkit.rom.limits_likelihood import BIN_FRACTION
 from romkit.rom.limits_posterior import _LogPosterior, _Unbounded, start_point
+from romkit.rom.limits_psis import pareto_smooth, weighted_quantiles
 
 __all__ = [
     "ImportanceFit",
@@ -160,8 +161,11 @@ def posterior_mode(
             delta = np.linalg.solve(A, g)
         except np.linalg.LinAlgError:
             ok = False
-            # Not concave here: a gradient step scaled by the steps.
-            delta = g * h * h / max(np.max(np.abs(g * h)), 1e-300)
+            # Not concave here: Newton with the curvatures' absolute values (a saddle-free
+            # step), within the trust region below.
+            lam, vec = np.linalg.eigh(0.5 * (A + A.T))
+            lam = np.maximum(np.abs(lam), 1e-6 * max(float(np.max(np.abs(lam))), 1e-300))
+            delta = vec @ ((vec.T @ g) / lam)
         delta = delta * min(1.0, 1.0 / float(np.max(np.abs(delta) / reach)))
         cand = u + steps[:, None] * delta
         fc = f(cand)
@@ -206,83 +210,13 @@ def _t_draws(rng: np.random.Generator, n: int, centre, chol, df) -> np.ndarray:
     return centre + z / np.sqrt(g)
 
 
-def _gpd_fit(x: np.ndarray) -> tuple[float, float]:
-    """Shape ``k`` of a generalised Pareto fitted to exceedances `x` > 0 (Zhang & Stephens).
-
-    The empirical-Bayes estimate of Zhang & Stephens (2009): a grid of ``theta`` values,
-    each with its profile shape ``k(theta) = -mean(log1p(-theta x))`` and profile
-    likelihood, averaged with the likelihood weights; then the weak prior of Vehtari et
-    al. (2024) shrinking ``k`` towards 0.5 with weight 10 samples. Returns ``(k, scale)``
-    in the convention ``F(x) = 1 - (1 + k x / scale)**(-1 / k)`` (``k > 0``: heavy tail).
-    """
-    x = np.sort(np.asarray(x, dtype=float))
-    n = x.size
-    m = 30 + int(np.sqrt(n))
-    j = np.arange(1, m + 1)
-    quart = x[max(int(n / 4 + 0.5) - 1, 0)]
-    theta = 1.0 / x[-1] + (1.0 - np.sqrt(m / (j - 0.5))) / (3.0 * quart)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        kk = -np.mean(np.log1p(-theta[:, None] * x[None, :]), axis=1)
-        ll = n * (np.log(theta / kk) + kk - 1.0)
-    good = np.isfinite(ll)
-    if not np.any(good):
-        return np.inf, np.nan
-    theta, ll = theta[good], ll[good]
-    w = np.exp(ll - ll.max())
-    w /= w.sum()
-    th = float(np.sum(theta * w))
-    # Zhang & Stephens' shape is -k of the convention above; their theta is -k / scale.
-    k = float(np.mean(np.log1p(-th * x)))
-    scale = -k / th if th != 0 else float(np.mean(x))
-    return (n * k + 10 * 0.5) / (n + 10), scale
-
-
-def pareto_smooth(log_w: np.ndarray) -> tuple[np.ndarray, float]:
-    """Pareto-smoothed normalised importance weights and the Pareto shape ``k``.
-
-    Parameters
-    ----------
-    log_w : ndarray, shape (n,)
-        Log raw weights (``-inf`` allowed).
-
-    Returns
-    -------
-    weights : ndarray, shape (n,)
-        Smoothed weights, sum 1.
-    k : float
-        Pareto shape of the largest ``M = min(n / 5, 3 sqrt(n))`` weights; ``inf`` when
-        fewer than 2 weights are positive.
-    """
-    log_w = np.asarray(log_w, dtype=float)
-    n = log_w.size
-    fin = np.isfinite(log_w)
-    if fin.sum() < 2:
-        return np.where(fin, 1.0, 0.0) / max(fin.sum(), 1), np.inf
-    w = np.zeros(n)
-    w[fin] = np.exp(log_w[fin] - log_w[fin].max())
-    m = int(min(n / 5, 3 * np.sqrt(n)))
-    order = np.argsort(w)
-    tail, cut = order[-m:], w[order[-m - 1]]
-    exceed = w[tail] - cut
-    if m < 5 or cut <= 0 or not np.all(exceed > 0):
-        k = np.inf if cut <= 0 else 0.0
-    else:
-        k, sigma = _gpd_fit(exceed)
-        if np.isfinite(k) and sigma > 0:
-            # Replace the tail by the fitted quantiles, truncated at the largest raw weight.
-            p = (np.arange(1, m + 1) - 0.5) / m
-            q = sigma / k * ((1.0 - p) ** (-k) - 1.0) if abs(k) > 1e-8 else -sigma * np.log1p(-p)
-            w[tail] = np.minimum(cut + q, w.max())
-    return w / w.sum(), float(k)
-
-
 def importance_sample(
     f: Callable,
     mode: np.ndarray,
     neg_hessian: np.ndarray,
     rng: np.random.Generator,
     n_draws: int,
-    max_stages: int = 4,
+    max_stages: int = 6,
 ) -> ImportanceResult:
     """Importance draws of a log density around its mode (t proposals, see the module).
 
@@ -332,29 +266,28 @@ def importance_sample(
     return ImportanceResult(u, lp, w, ess, k, len(centres))
 
 
-def weighted_quantiles(x: np.ndarray, w: np.ndarray, q) -> np.ndarray:
-    """Quantiles of weighted draws, column by column (midpoint rule of the sorted weights).
-
-    Parameters
-    ----------
-    x : ndarray, shape (n, k)
-    w : ndarray, shape (n,)
-        Weights, sum 1.
-    q : array-like, shape (p,)
-        Probabilities in [0, 1].
-
-    Returns
-    -------
-    ndarray, shape (p, k)
-    """
-    q = np.asarray(q, dtype=float)
-    out = np.empty((q.size, x.shape[1]))
-    for c in range(x.shape[1]):
-        order = np.argsort(x[:, c])
-        xs, ws = x[order, c], w[order]
-        cdf = np.cumsum(ws) - 0.5 * ws
-        out[:, c] = np.interp(q, cdf, xs)
-    return out
+def _polish(posterior, t0, bw, width0, sigma_min, n):
+    """Newton's mode from `t0` on bins fine for its sigma: (value, v, -H, theta, post, bw)."""
+    v = A = post = centred = None
+    for it in range(3):
+        bw_new = max(BIN_FRACTION * max(float(np.exp(t0[2])), sigma_min), width0)
+        if bw_new >= 0.7 * bw and it > 0:
+            break
+        bw = bw_new
+        post = posterior(bw)
+        target = _Unbounded(post)
+        centred = _Centred(target)
+        u0 = target.from_theta(t0)[0]
+        u0[2] = np.clip(u0[2], -6.0, 6.0)
+        v0 = centred.from_u(u0)[0]
+        width = max(float(np.exp(t0[2])), (t0[1] - t0[0]) / n)
+        dv = min(0.1 * width / max(t0[1] - t0[0], 1e-12), 0.5)
+        h = np.r_[0.1 * width, dv, 0.1, 0.1 * np.sqrt((np.abs(t0[3:]) + 1.0 / n) / n)]
+        v, A, ok = posterior_mode(centred, v0, h)
+        if not ok:
+            return None
+        t0 = target.to_theta(centred.to_u(v))[0]
+    return float(centred(v[None])[0]), v, A, t0, post, bw
 
 
 class _Centred:
@@ -447,29 +380,19 @@ def fit_importance(
     range, or `width0`): cheap, and close to the mode; the mode is then polished on bins
     of ``BIN_FRACTION * sigma`` (the posterior the draws are weighted by), rebinned once
     more when the polished ``sigma`` is much smaller than the bins assumed.
+    A posterior with a second, higher mode far from the start (seen on one angle of one
+    take: the raw range with a tiny sigma against a narrower box with a large one) gives
+    a poor Pareto ``k``, and the caller falls back to emcee.
     """
     n = x.size
     span = float(x[-1] - x[0])
     bw = max(width0, BIN_FRACTION * span / 50.0)
     t0 = start_point(posterior(bw), x, xatol=1e-3, fatol=0.05)
-    for _ in range(3):
-        bw_new = max(BIN_FRACTION * max(float(np.exp(t0[2])), sigma_min), width0)
-        if bw_new >= 0.7 * bw and _ > 0:
-            break
-        bw = bw_new
-        post = posterior(bw)
-        target = _Unbounded(post)
-        centred = _Centred(target)
-        u0 = target.from_theta(t0)[0]
-        u0[2] = np.clip(u0[2], -6.0, 6.0)
-        v0 = centred.from_u(u0)[0]
-        width = max(float(np.exp(t0[2])), (t0[1] - t0[0]) / n)
-        dv = min(0.1 * width / max(t0[1] - t0[0], 1e-12), 0.5)
-        h = np.r_[0.1 * width, dv, 0.1, 0.1 * np.sqrt((np.abs(t0[3:]) + 1.0 / n) / n)]
-        v, A, ok = posterior_mode(centred, v0, h)
-        if not ok:
-            return None
-        t0 = target.to_theta(centred.to_u(v))[0]
+    best = _polish(posterior, t0, bw, width0, sigma_min, n)
+    if best is None:
+        return None
+    _, v, A, t0, post, bw = best
+    centred = _Centred(_Unbounded(post))
     res = importance_sample(centred, v, A, rng, n_draws)
     # Back to the sampler's coordinates (the Jacobian's term removed from log_prob).
     res = ImportanceResult(

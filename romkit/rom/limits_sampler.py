@@ -14,6 +14,8 @@ import warnings
 import numpy as np
 
 from romkit.errors import RomkitWarning
+from romkit.rom.limits_emcee import run_chain
+from romkit.rom.limits_importance import fit_importance, weighted_quantiles
 from romkit.rom.limits_likelihood import (
     _FALLBACK_BOUNDS,
     BIN_FRACTION,
@@ -21,8 +23,6 @@ from romkit.rom.limits_likelihood import (
     bin_samples,
     endpoint_log_pdf,
 )
-from romkit.rom.limits_emcee import run_chain
-from romkit.rom.limits_importance import fit_importance, weighted_quantiles
 from romkit.rom.limits_posterior import _LogPosterior, _Unbounded, start_point
 
 __all__ = [
@@ -232,6 +232,10 @@ class EndpointEstimator:
             raise ValueError(f'Expected prior "flat" or "clinical", got {self.prior!r}')
         return bounds, centre
 
+    def _accept(self, pareto_k: float, ess: float) -> bool:
+        """Importance draws are trusted: Pareto ``k < PARETO_K_MAX``, ESS >= `min_ess`."""
+        return bool(pareto_k < PARETO_K_MAX and ess >= float(self.min_ess))
+
     # ---- fit -----------------------------------------------------------------------
     def fit(self, x: np.ndarray, y=None) -> EndpointEstimator:
         """Sample the posterior of ``(L, U, sigma)`` given the samples of one angle.
@@ -286,7 +290,7 @@ class EndpointEstimator:
         if self.method == "importance":
             fast = fit_importance(posterior, x, width0, s_min, rng, int(self.n_draws))
         res = None if fast is None else fast.result
-        if res is not None and res.pareto_k < PARETO_K_MAX and res.ess >= self.min_ess:
+        if fast is not None and res is not None and self._accept(res.pareto_k, res.ess):
             t0, post, self.bin_width_ = fast.start, fast.post, fast.bin_width
             target = _Unbounded(post)
             self.method_ = "importance"
