@@ -9,12 +9,8 @@ import pytest
 from scipy.stats import genpareto, multivariate_normal
 
 from romkit.rom.limits import ConvergenceWarning, EndpointEstimator
-from romkit.rom.limits_importance import (
-    importance_sample,
-    pareto_smooth,
-    posterior_mode,
-    weighted_quantiles,
-)
+from romkit.rom.limits_importance import importance_sample, posterior_mode
+from romkit.rom.limits_psis import pareto_smooth, weighted_quantiles
 
 BOUNDS = (-np.pi, np.pi)
 

@@ -1,10 +1,12 @@
-"""Learnt joint limits: the endpoints of each arm angle's observed range, sampled with emcee.
+"""Learnt joint limits: the endpoints of each arm angle's observed range, with uncertainty.
 
 `estimate_limits` fits every angle of a take's samples (in parallel, optionally on an
 executor) and returns `LearntLimits`, the medians and 95% intervals of the endpoints.
 The model is in `romkit.rom.limits_likelihood` (its docstring states it), the
-posterior in `romkit.rom.limits_posterior`, the sampler (`EndpointEstimator`) in
-`romkit.rom.limits_sampler`; their public names are importable from here too.
+posterior in `romkit.rom.limits_posterior`, the estimator (`EndpointEstimator`) in
+`romkit.rom.limits_sampler`: importance sampling (`romkit.rom.limits_importance`) by
+default, emcee (`romkit.rom.limits_emcee`) as its fallback or on request; their public
+names are importable from here too.
 """
 
 from __future__ import annotations
@@ -66,8 +68,10 @@ class LearntLimits:
         Samples used per angle.
     autocorr_time : ndarray, shape (n, 3) or (n, 5)
         Autocorrelation times (steps) of ``(L, U, log sigma)``, and ``(wL, wU)`` for
-        dwell fits.
+        dwell fits, or, for angles fitted by importance sampling, the draws per
+        effective draw (`EndpointEstimator.autocorr_time_`).
     converged : ndarray of bool, shape (n,)
+        The chain is long enough, or the importance draws passed their diagnostic.
     raw_min, raw_max : ndarray, shape (n,)
         Minimum and maximum of the samples (radians), for comparison.
     outlier_share : ndarray, shape (n,)

@@ -34,20 +34,17 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.special import gammaln
 
 from romkit.rom.limits_likelihood import BIN_FRACTION
 from romkit.rom.limits_posterior import _LogPosterior, _Unbounded, start_point
-from romkit.rom.limits_psis import pareto_smooth, weighted_quantiles
+from romkit.rom.limits_psis import _log_t, _t_draws, pareto_smooth
 
 __all__ = [
     "ImportanceFit",
     "ImportanceResult",
     "fit_importance",
     "importance_sample",
-    "pareto_smooth",
     "posterior_mode",
-    "weighted_quantiles",
 ]
 
 #: Degrees of freedom of the t proposals.
@@ -186,28 +183,6 @@ def posterior_mode(
         if ok and fc[best] - f0 < 1e-6 and np.all(np.abs(steps[best] * delta) < 1e-3 * sd):
             break
     return u, A, ok
-
-
-def _log_t(z: np.ndarray, chol: np.ndarray, df: float) -> np.ndarray:
-    """Log density of a multivariate t at points `z - centre` (rows) given the Cholesky factor."""
-    k = chol.shape[0]
-    y = np.linalg.solve(chol, z.T)
-    q = np.sum(y * y, axis=0)
-    logdet = np.sum(np.log(np.diag(chol)))
-    return (
-        gammaln((df + k) / 2)
-        - gammaln(df / 2)
-        - 0.5 * k * np.log(df * np.pi)
-        - logdet
-        - 0.5 * (df + k) * np.log1p(q / df)
-    )
-
-
-def _t_draws(rng: np.random.Generator, n: int, centre, chol, df) -> np.ndarray:
-    k = centre.size
-    z = rng.standard_normal((n, k)) @ chol.T
-    g = rng.chisquare(df, size=(n, 1)) / df
-    return centre + z / np.sqrt(g)
 
 
 def importance_sample(

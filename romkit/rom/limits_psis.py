@@ -1,18 +1,42 @@
-"""Learnt joint limits: Pareto-smoothed importance weights and weighted quantiles.
+"""Learnt joint limits: t proposals, Pareto-smoothed importance weights, weighted quantiles.
 
 `pareto_smooth` is PSIS (Vehtari, Simpson, Gelman, Yao & Gabry 2024, "Pareto smoothed
 importance sampling", JMLR 25): the largest ``M = min(n / 5, 3 sqrt(n))`` raw weights are
 replaced by the quantiles of a generalised Pareto fitted to them (the empirical-Bayes fit
 of Zhang & Stephens 2009, Technometrics 51), whose shape ``k`` diagnoses the weights:
 below 0.5 or 0.7 the importance estimates are reliable, above 0.7 not. Used by
-`romkit.rom.limits_importance`.
+`romkit.rom.limits_importance`, with the multivariate t densities and draws of its
+proposals.
 """
 
 from __future__ import annotations
 
 import numpy as np
+from scipy.special import gammaln
 
 __all__ = ["pareto_smooth", "weighted_quantiles"]
+
+
+def _log_t(z: np.ndarray, chol: np.ndarray, df: float) -> np.ndarray:
+    """Log density of a multivariate t at points `z - centre` (rows) given the Cholesky factor."""
+    k = chol.shape[0]
+    y = np.linalg.solve(chol, z.T)
+    q = np.sum(y * y, axis=0)
+    logdet = np.sum(np.log(np.diag(chol)))
+    return (
+        gammaln((df + k) / 2)
+        - gammaln(df / 2)
+        - 0.5 * k * np.log(df * np.pi)
+        - logdet
+        - 0.5 * (df + k) * np.log1p(q / df)
+    )
+
+
+def _t_draws(rng: np.random.Generator, n: int, centre, chol, df) -> np.ndarray:
+    k = centre.size
+    z = rng.standard_normal((n, k)) @ chol.T
+    g = rng.chisquare(df, size=(n, 1)) / df
+    return centre + z / np.sqrt(g)
 
 
 def _gpd_fit(x: np.ndarray) -> tuple[float, float]:

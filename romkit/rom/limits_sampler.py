@@ -15,7 +15,7 @@ import numpy as np
 
 from romkit.errors import RomkitWarning
 from romkit.rom.limits_emcee import run_chain
-from romkit.rom.limits_importance import fit_importance, weighted_quantiles
+from romkit.rom.limits_importance import fit_importance
 from romkit.rom.limits_likelihood import (
     _FALLBACK_BOUNDS,
     BIN_FRACTION,
@@ -24,6 +24,7 @@ from romkit.rom.limits_likelihood import (
     endpoint_log_pdf,
 )
 from romkit.rom.limits_posterior import _LogPosterior, _Unbounded, start_point
+from romkit.rom.limits_psis import weighted_quantiles
 
 __all__ = [
     "AUTOCORR_FACTOR",
@@ -71,8 +72,8 @@ class EndpointEstimator:
     min_ess : float, default 400
         Smallest effective sample size the importance draws may have.
     n_walkers : int, default 32
-        Number of emcee walkers (at least twice the number of parameters: 10 with
-        dwell, 6 without).
+        emcee (as all the chain's settings below): number of walkers (at least twice
+        the number of parameters: 10 with dwell, 6 without).
     n_steps : int, default 600
         Steps kept after burn-in. Convergence needs ``n_steps >= 50 * tau``; with the
         differential-evolution moves used (and ``sigma`` sampled as a logit), ``tau`` is
@@ -123,23 +124,36 @@ class EndpointEstimator:
         Posterior medians of the dwell weights ``wL, wU`` (0 with ``dwell=False``).
     dwell_lower_interval_, dwell_upper_interval_ : ndarray, shape (2,)
         Their equal-tailed 95% intervals (``[0, 0]`` with ``dwell=False``).
+    method_ : {"importance", "emcee"}
+        The method that gave the result (``"emcee"`` also when importance sampling's
+        diagnostic failed).
+    pareto_k_, ess_ : float
+        Importance sampling's Pareto shape ``k`` and effective sample size (kept when
+        they failed and emcee ran; NaN with ``method="emcee"``).
     chain_ : ndarray, shape (n_draws, k)
         Flat posterior draws, columns ``(lower, upper, sigma, dwell_lower, dwell_upper)``
-        (``k = 5``), or the first three with ``dwell=False``.
+        (``k = 5``), or the first three with ``dwell=False``: the chain, or an equally
+        weighted (systematic) resample of the importance draws.
     log_prob_ : ndarray, shape (n_draws,)
         Log-posterior of each draw.
     autocorr_time_ : ndarray, shape (k,)
-        Integrated autocorrelation times in steps of the sampled ``(L, U, logit of log
-        sigma[, wL, wU])`` (see `_Unbounded`).
+        emcee: integrated autocorrelation times in steps of the sampled ``(L, U, logit of
+        log sigma[, wL, wU])`` (see `_Unbounded`). Importance sampling: draws per
+        effective draw, ``n_steps_ / ess_``, in every column (a chain of ``N`` draws with
+        autocorrelation time ``tau`` has ``N / tau`` effective draws).
     n_steps_ : int
-        Steps kept (`n_steps`, or more when the chain was extended).
+        Steps kept (`n_steps`, or more when the chain was extended), or the number of
+        importance draws.
     converged_ : bool
-        ``n_steps_ >= 50 * max(autocorr_time_)``.
+        emcee: ``n_steps_ >= 50 * max(autocorr_time_)``. Importance sampling: True (its
+        diagnostic passed, ``pareto_k_ < PARETO_K_MAX`` and ``ess_ >= min_ess``).
     acceptance_fraction_ : float
-        Mean acceptance fraction of the walkers.
+        Mean acceptance fraction of the walkers (importance sampling: the fraction of
+        draws inside the prior).
     map_ : ndarray, shape (k,)
         The posterior maximum ``(lower, upper, sigma[, wL, wU])`` the walkers started
-        from.
+        from; with importance sampling the mode in the sampler's coordinates (the
+        proposals' centre).
     outlier_share_ : float
         Fraction of the samples that the median parameters explain as outliers rather
         than as motion: large values (> ``outlier_fraction``) mean the motion is far
@@ -239,6 +253,9 @@ class EndpointEstimator:
     # ---- fit -----------------------------------------------------------------------
     def fit(self, x: np.ndarray, y=None) -> EndpointEstimator:
         """Sample the posterior of ``(L, U, sigma)`` given the samples of one angle.
+
+        By importance sampling (the default `method`), or with emcee when asked or
+        when importance sampling's diagnostic is poor.
 
         Parameters
         ----------
