@@ -282,7 +282,7 @@ def fit_takes(
         not shut down here. The model does not depend on it (the tasks are seeded).
         The merge of the per-take statistics (an addition per take) runs here.
     limits : bool
-        Also learn the arm's angle limits (emcee).
+        Also learn the arm's angle limits (importance sampling, emcee as fallback).
     limit_samples : int or None
         Samples per angle for the limit fit (a seeded subset); None (default): all,
         which costs no more (the likelihood runs on binned statistics).

@@ -182,7 +182,7 @@ class RomModel:
         angles : ndarray, shape (n, 7), optional
             Arm angles for the learnt limits; no limits when None.
         limit_samples : int or None
-            The emcee limit fit uses a seeded random subset of this many samples
+            The limit fit uses a seeded random subset of this many samples
             per angle (None, the default: all).
         limit_params : dict, optional
             More settings of `romkit.rom.limits.EndpointEstimator` (e.g. ``n_steps``).
