@@ -190,6 +190,7 @@ def resolve_arm_rig(
     rig: ArmRig | RigMapping | str | os.PathLike | dict | None = None,
     *,
     pose: Pose | None = None,
+    calibration: Calibration | None = None,
 ) -> ArmRig:
     """`rig` itself if it is an `ArmRig`, otherwise `arm_rig_from_motion` with that mapping.
 
@@ -202,6 +203,8 @@ def resolve_arm_rig(
         `arm_rig_from_motion`; by default the arm is detected.
     pose : Pose, optional
         The take's forward kinematics with rotations, if already computed.
+    calibration : Calibration, optional
+        The take's calibration, if already computed (`calibration_from_motion`).
 
     Returns
     -------
@@ -209,7 +212,7 @@ def resolve_arm_rig(
     """
     if isinstance(rig, ArmRig):
         return rig
-    return arm_rig_from_motion(motion, side, rig=rig, pose=pose)
+    return arm_rig_from_motion(motion, side, rig=rig, pose=pose, calibration=calibration)
 
 
 @dataclass(frozen=True)

@@ -34,6 +34,8 @@ from romkit.arm.swivel_cost import physical_limits
 from romkit.arm.take import arm_trajectory_from_motion, resolve_arm_rig
 from romkit.io.motion import Motion
 from romkit.posture.swivel import search_swivel
+from romkit.skeleton import chunks
+from romkit.skeleton.calibration import Calibration
 
 __all__ = [
     "GRAVITY_MODES",
@@ -110,6 +112,7 @@ def recorded_swivel(
     reference_frame: int | None = None,
     world_up: ArrayLike = (0.0, 1.0, 0.0),
     rig=None,
+    calibration: Calibration | None = None,
 ) -> RecordedSwivel:
     """Wrist poses, elbows and swivel angles of one arm of a take.
 
@@ -125,29 +128,52 @@ def recorded_swivel(
         The take's up direction (BVH and ASF/AMC are Y-up).
     rig : ArmRig, RigMapping or path, optional
         The arm's rig or a rig mapping file (docs/rigs.md); detected by default.
+    calibration : Calibration, optional
+        The take's calibration, if already computed (for a `rig` that is no `ArmRig`).
+
+    Returns
+    -------
+    RecordedSwivel
+
+    Notes
+    -----
+    The frames are taken `FRAME_CHUNK` at a time, each chunk with its own forward
+    kinematics, so memory stays bounded whatever the take's length.
     """
     frames = np.arange(motion.n_frames) if frames is None else np.asarray(frames, dtype=int)
     ref = int(frames[0]) if reference_frame is None else int(reference_frame)
-    rig = resolve_arm_rig(motion, side, rig)
-    traj = arm_trajectory_from_motion(motion, side, rig=rig)
+    rig = resolve_arm_rig(motion, side, rig, calibration=calibration)
     arm = arm_model_from_motion(motion, side, frame=ref, rig=rig)
-    A = (arm.thorax @ np.swapaxes(traj.thorax, -1, -2))[frames]  # (n, 3, 3)
+    up = np.asarray(world_up, dtype=float)
+    step = chunks.FRAME_CHUNK
+    parts = [
+        _recorded(motion[frames[k : k + step]], side, rig, arm, up)
+        for k in range(0, max(frames.size, 1), step)
+    ]
+    cat = [np.concatenate([part[i] for part in parts]) for i in range(7)]
+    hand, wrist, elbow, phi, angles, radius, up_ = cat
+    return RecordedSwivel(arm, frames, WristPose(hand, wrist), elbow, phi, radius, up_, angles)
+
+
+def _recorded(part: Motion, side: str, rig, arm: ArmModel, world_up: np.ndarray) -> tuple:
+    """`recorded_swivel`'s per-frame arrays of some frames (hand, wrist, elbow, phi, ...)."""
+    traj = arm_trajectory_from_motion(part, side, rig=rig)
+    A = arm.thorax @ np.swapaxes(traj.thorax, -1, -2)  # (n, 3, 3)
 
     def to_model(x: np.ndarray) -> np.ndarray:
-        return arm.shoulder + np.einsum("fij,fj->fi", A, x[frames] - traj.shoulder[frames])
+        return arm.shoulder + np.einsum("fij,fj->fi", A, x - traj.shoulder)
 
     elbow, wrist = to_model(traj.elbow), to_model(traj.wrist)
-    hand = A @ traj.segments[frames, 2]
-    pose = WristPose(hand, wrist)
+    hand = A @ traj.segments[:, 2]
     phi = swivel_angle_from_positions(arm, elbow, wrist)
-    angles = solve_ik(arm, pose, phi).angles
+    angles = solve_ik(arm, WristPose(hand, wrist), phi).angles
     axis = wrist - arm.shoulder
     axis /= np.linalg.norm(axis, axis=-1, keepdims=True)
     e = elbow - arm.shoulder
     radius = np.linalg.norm(e - np.sum(e * axis, axis=-1, keepdims=True) * axis, axis=-1)
-    up = A @ np.asarray(world_up, dtype=float)
+    up = A @ world_up
     up /= np.linalg.norm(up, axis=-1, keepdims=True)
-    return RecordedSwivel(arm, frames, pose, elbow, phi, radius, up, angles)
+    return hand, wrist, elbow, phi, angles, radius, up
 
 
 def up_groups(up: np.ndarray, grid: float = UP_GRID) -> list[tuple[np.ndarray, np.ndarray]]:

@@ -19,7 +19,7 @@ from romkit.io.kinematics import Pose, forward_kinematics
 from romkit.io.motion import Motion
 from romkit.rom.features import ARM_JOINTS, arm_joint_quaternions, bone_axis
 from romkit.rom.takes import inserted_tpose_frames
-from romkit.skeleton.calibration import calibration_from_motion
+from romkit.skeleton.calibration import Calibration, calibration_from_motion
 from romkit.skeleton.chunks import FRAME_CHUNK, pose_chunks
 from romkit.skeleton.rigfile import load_rig
 
@@ -69,6 +69,7 @@ def samples_from_motion(
     drop_tpose: bool = True,
     extra_joints: tuple[str, ...] = (),
     rig=None,
+    calibration: Calibration | None = None,
 ) -> TakeSamples:
     """The samples of one take.
 
@@ -85,6 +86,9 @@ def samples_from_motion(
         Their axes are in ``TakeSamples.axes``.
     rig : RigMapping or path, optional
         A rig mapping file (docs/rigs.md); by default the arms are detected.
+    calibration : Calibration, optional
+        The take's calibration, if already computed (`calibration_from_motion` with the
+        rig's ``rest_frame``).
 
     Notes
     -----
@@ -109,7 +113,8 @@ def samples_from_motion(
         pose = Pose(full.positions[keep], full.rotations[keep], full.end_sites[keep])
     # else each stage runs over chunks of frames (`pose_chunks`): bounded memory
     rest = mapping.rest_frame if mapping is not None else None
-    calibration = calibration_from_motion(motion, rest, pose=full)
+    if calibration is None:
+        calibration = calibration_from_motion(motion, rest, pose=full)
     chains, errors = arm_chains_from_motion(motion, rig=mapping, calibration=calibration)
     angles: list[np.ndarray] = []
     joints: dict[str, list[np.ndarray]] = {k: [] for k in ARM_JOINTS}
@@ -173,15 +178,27 @@ def samples_from_file(
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         motion = read_motion(path, strict=strict)
+    mapping = load_rig(rig)
+    calibration = None
+    if swivel:  # one calibration scan for both
+        rest = mapping.rest_frame if mapping is not None else None
+        calibration = calibration_from_motion(motion, rest)
     samples = samples_from_motion(
-        motion, sides, drop_tpose=drop_tpose, extra_joints=extra_joints, rig=rig
+        motion,
+        sides,
+        drop_tpose=drop_tpose,
+        extra_joints=extra_joints,
+        rig=mapping,
+        calibration=calibration,
     )
     samples.notes[:0] = [f"{path}: {w.message}" for w in caught]
     if swivel:
         from romkit.rom.swivel_data import swivel_samples_from_motion
 
         used = tuple(samples.sources[0]["sides"]) if samples.sources else ()
-        samples.swivel = swivel_samples_from_motion(motion, used, rig=rig)
+        samples.swivel = swivel_samples_from_motion(
+            motion, used, rig=mapping, calibration=calibration
+        )
     return samples
 
 

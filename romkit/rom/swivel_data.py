@@ -14,6 +14,7 @@ from romkit.arm.swivel_cost import pose_features
 from romkit.io.motion import Motion
 from romkit.posture.swivel_predict import recorded_swivel
 from romkit.rom.takes import inserted_tpose_frames
+from romkit.skeleton.calibration import Calibration
 
 __all__ = ["MIN_RADIUS", "swivel_samples_from_motion"]
 
@@ -23,7 +24,11 @@ MIN_RADIUS = 0.05
 
 
 def swivel_samples_from_motion(
-    motion: Motion, sides: tuple[str, ...] = ("left", "right"), *, rig=None
+    motion: Motion,
+    sides: tuple[str, ...] = ("left", "right"),
+    *,
+    rig=None,
+    calibration: Calibration | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Pose features and swivel angles of a take's arms, both sides pooled.
 
@@ -32,6 +37,8 @@ def swivel_samples_from_motion(
     motion : Motion
     sides : tuple of str
     rig : ArmRig, RigMapping or path, optional
+    calibration : Calibration, optional
+        The take's calibration, if already computed (`calibration_from_motion`).
 
     Returns
     -------
@@ -44,7 +51,7 @@ def swivel_samples_from_motion(
     for side in sides:
         if not keep.size:
             break
-        rec = recorded_swivel(motion, side, keep, rig=rig)
+        rec = recorded_swivel(motion, side, keep, rig=rig, calibration=calibration)
         ok = rec.radius >= MIN_RADIUS
         arm = rec.arm
         X = pose_features(

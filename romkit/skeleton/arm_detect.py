@@ -42,6 +42,7 @@ from romkit.io.hierarchy import Skeleton
 from romkit.io.kinematics import rest_pose_positions, up_axis
 from romkit.io.motion import Motion
 from romkit.io.rotations import matrix_from_quat
+from romkit.skeleton import chunks
 
 __all__ = ["ArmChain"]
 
@@ -154,13 +155,19 @@ class _Geometry:
         if j not in self._twist:
             bone = self.sk.offsets[child]
             bone = bone / (np.linalg.norm(bone) or 1.0)
-            q = np.asarray(self.motion.joint_quaternions(j), dtype=float)
-            L = matrix_from_quat(q / np.linalg.norm(q, axis=-1, keepdims=True))
-            d = L @ bone  # the bone in the parent's frame, per frame
-            moved = np.linalg.norm(d - d[0], axis=-1).max()
-            rel = np.swapaxes(L[:1], -1, -2) @ L  # turn since the first frame
-            cos = np.clip((np.trace(rel, axis1=-2, axis2=-1) - 1.0) / 2.0, -1.0, 1.0)
-            self._twist[j] = bool(np.arccos(cos).max() > 1e-3 and moved < 1e-6)
+            moved = turned = 0.0
+            L0 = d0 = None
+            n, step = self.motion.n_frames, chunks.FRAME_CHUNK  # chunks: bounded memory
+            for start in range(0, n, step):
+                q = np.asarray(self.motion[start : start + step].joint_quaternions(j), float)
+                L = matrix_from_quat(q / np.linalg.norm(q, axis=-1, keepdims=True))
+                d = L @ bone  # the bone in the parent's frame, per frame
+                L0, d0 = (L[:1], d[0]) if L0 is None else (L0, d0)
+                moved = max(moved, float(np.linalg.norm(d - d0, axis=-1).max()))
+                rel = np.swapaxes(L0, -1, -2) @ L  # turn since the first frame
+                cos = np.clip((np.trace(rel, axis1=-2, axis2=-1) - 1.0) / 2.0, -1.0, 1.0)
+                turned = max(turned, float(np.arccos(cos).max()))
+            self._twist[j] = bool(turned > 1e-3 and moved < 1e-6)
         return self._twist[j]
 
     def named_twist(self, j: int) -> bool:

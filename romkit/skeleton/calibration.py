@@ -34,6 +34,8 @@ import numpy as np
 from romkit.io.hierarchy import Skeleton
 from romkit.io.kinematics import Pose, forward_kinematics, rest_pose_positions, up_axis
 from romkit.io.motion import Motion
+from romkit.skeleton import chunks
+from romkit.skeleton.chunks import pose_chunks
 
 __all__ = [
     "MAX_ABDUCTION",
@@ -278,6 +280,52 @@ def calibration_scores(skeleton: Skeleton, positions: np.ndarray, pair) -> np.nd
     return score
 
 
+class _Scan:
+    """Passes over a take's joint positions: chunk by chunk (`pose_chunks`) for a long take.
+
+    A take of one chunk (or one whose positions are given) has its FK computed once and
+    kept; a longer one gets one positions-only FK per chunk and pass, so memory stays
+    bounded. Scores already computed for a pair of arms are kept, not recomputed.
+    """
+
+    def __init__(self, motion: Motion, pose: Pose | None) -> None:
+        if pose is not None and pose.positions.shape[0] != motion.n_frames:
+            pose = None
+        if pose is None and motion.n_frames <= chunks.FRAME_CHUNK:
+            pose = forward_kinematics(motion, rotations=False)
+        self.motion, self.pose = motion, pose
+        self.scored: list[tuple[object, np.ndarray]] = []
+
+    def _positions(self):
+        start = 0
+        for _, p in pose_chunks(self.motion, self.pose, rotations=False):
+            n = p.positions.shape[0]
+            yield slice(start, start + n), p.positions
+            start += n
+
+    def most_upright(self) -> int:
+        """The frame with the largest extent along the up axis (that of the first frame)."""
+        extent, ax = np.empty(self.motion.n_frames), None
+        for f, p in self._positions():
+            ax = up_axis(p[0]) if ax is None else ax
+            extent[f] = np.ptp(p[:, :, ax], axis=1)
+        return int(np.argmax(extent))
+
+    def scores(self, pairs: list) -> list[np.ndarray]:
+        """`calibration_scores` of every frame for each pair of arms (one pass for the new)."""
+        new = [pr for i, pr in enumerate(pairs) if self._get(pr) is None and pr not in pairs[:i]]
+        if new:
+            out = [np.empty(self.motion.n_frames) for _ in new]
+            for f, p in self._positions():
+                for o, pr in zip(out, new):
+                    o[f] = calibration_scores(self.motion.skeleton, p, pr)
+            self.scored += list(zip(new, out))
+        return [self._get(pr) for pr in pairs]  # type: ignore[misc]
+
+    def _get(self, pair) -> np.ndarray | None:
+        return next((sc for pr, sc in self.scored if pr == pair), None)
+
+
 def find_calibration_frame(
     motion: Motion, *, pose: Pose | None = None, rest: Calibration | None = None
 ) -> Calibration | None:
@@ -300,9 +348,7 @@ def find_calibration_frame(
     sk = motion.skeleton
     rest = rest_calibration(sk) if rest is None else rest
     aligned = rest.bone_aligned
-    if pose is None or pose.positions.shape[0] != motion.n_frames:
-        pose = forward_kinematics(motion, rotations=False)
-    p = pose.positions
+    scan = _Scan(motion, pose)
     pair = _arm_pair(motion, (rest.positions, rest.end_sites))
     s_rest = np.inf
     if pair is not None and not aligned:  # a bone-aligned rest pose has its arms up
@@ -311,23 +357,25 @@ def find_calibration_frame(
         # Find the arms in probe frames (the most upright one, with the largest extent
         # along the up axis, and eight spread over the take); keep the arms under which
         # some frame scores best.
-        ax = up_axis(p[0])
-        probes = [int(np.argmax(np.ptp(p[:, :, ax], axis=1)))]
+        probes = [scan.most_upright()]
         probes += [int(f) for f in np.linspace(0, motion.n_frames - 1, 8).round()]
-        pair, best_score = None, np.inf
+        cands = []
         for f in dict.fromkeys(probes):
             probe = _frame_calibration(motion, f, "found", aligned)
             cand = _arm_pair(motion, (probe.positions, probe.end_sites))
             if cand is not None:
-                top = float(calibration_scores(sk, p, cand).min())
-                if pair is None or top < best_score:
-                    pair, best_score = cand, top
+                cands.append(cand)
+        pair, best_score = None, np.inf
+        for cand, score in zip(cands, scan.scores(cands)):  # one pass for all of them
+            top = float(score.min())
+            if pair is None or top < best_score:
+                pair, best_score = cand, top
     if pair is None:
         return None
     # The arms found in the best frame score the frames again, until they agree
     # (the arms seen in the rest pose and in a frame of the same pose are the same).
     for _ in range(3):
-        score = calibration_scores(sk, p, pair)
+        [score] = scan.scores([pair])
         best = int(np.argmin(score))
         if not score[best] < s_rest or score[best] > 1.0:
             return None

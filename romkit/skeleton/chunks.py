@@ -27,8 +27,9 @@ def pose_chunks(
     *,
     chunk: int | None = None,
     end_sites: bool = False,
+    rotations: bool = True,
 ) -> Iterator[tuple[Motion, Pose]]:
-    """The take's frames in chunks, each with its forward kinematics (rotations included).
+    """The take's frames in chunks, each with its forward kinematics.
 
     Parameters
     ----------
@@ -41,6 +42,9 @@ def pose_chunks(
         most this many frames is one chunk.
     end_sites : bool
         Also compute the End Sites' positions.
+    rotations : bool
+        Also compute the world rotations (see `forward_kinematics`); False for
+        positions only.
 
     Yields
     ------
@@ -57,8 +61,8 @@ def pose_chunks(
         return
     n = motion.n_frames
     if n <= chunk:
-        yield motion, forward_kinematics(motion, end_sites=end_sites)
+        yield motion, forward_kinematics(motion, end_sites=end_sites, rotations=rotations)
         return
     for start in range(0, n, chunk):
         part = motion[start : start + chunk]
-        yield part, forward_kinematics(part, end_sites=end_sites)
+        yield part, forward_kinematics(part, end_sites=end_sites, rotations=rotations)
