@@ -116,10 +116,13 @@ def samples_from_motion(
     if calibration is None:
         calibration = calibration_from_motion(motion, rest, pose=full)
     chains, errors = arm_chains_from_motion(motion, rig=mapping, calibration=calibration)
-    angles: list[np.ndarray] = []
-    joints: dict[str, list[np.ndarray]] = {k: [] for k in ARM_JOINTS}
+    arm_sides = [side for side in sides if side in chains]
+    n_rows = used_motion.n_frames * len(arm_sides)  # filled in place: no concatenated copies
+    angles = np.empty((n_rows, 7))
+    joints = {k: np.empty((n_rows, 4)) for k in ARM_JOINTS}
     roles: dict[str, dict[str, str | None]] = {}
     used = {}
+    row = 0
     for side in sides:
         if side not in chains:
             notes.append(f"{name}: no {side} arm used ({errors.get(side)})")
@@ -128,9 +131,11 @@ def samples_from_motion(
             used_motion, side, chain=chains[side], calibration=calibration, pose=pose
         )
         for m, p in pose_chunks(used_motion, pose):
-            angles.append(arm_angles_from_motion(m, side, rig=arm_rig, pose=p))
+            rows = slice(row, row + m.n_frames)
+            angles[rows] = arm_angles_from_motion(m, side, rig=arm_rig, pose=p)
             for k, q in arm_joint_quaternions(m, side, rig=arm_rig, pose=p).items():
-                joints[k].append(q)
+                joints[k][rows] = q
+            row += m.n_frames
         roles[side] = arm_rig.chain.names(motion.skeleton)
         used[side] = used_motion.n_frames
     axes = {}
@@ -139,7 +144,7 @@ def samples_from_motion(
             notes.append(f"{name}: no joint named {jname!r}, not fitted")
             continue
         j = motion.skeleton.index(jname)
-        joints[jname] = [used_motion.joint_quaternions(j)]
+        joints[jname] = np.asarray(used_motion.joint_quaternions(j), dtype=float)
         axes[jname] = bone_axis(motion.skeleton, j)
     src = {
         "path": name,
@@ -149,13 +154,7 @@ def samples_from_motion(
         "sides": list(used),
         "joints": roles,
     }
-    return TakeSamples(
-        [src],
-        np.concatenate(angles) if angles else np.zeros((0, 7)),
-        {k: (np.concatenate(v) if v else np.zeros((0, 4))) for k, v in joints.items()},
-        notes,
-        axes,
-    )
+    return TakeSamples([src], angles, joints, notes, axes)
 
 
 def samples_from_file(

@@ -64,14 +64,16 @@ def take_stats(
     grid: tuple[int, int, int] = FIT_GRID,
     joints: tuple[str, ...] = ARM_JOINTS,
     rig=None,
+    swivel: bool = True,
 ) -> TakeStats:
     """The map step for one file (runs in a worker process).
 
     `joints` names arm roles (`ARM_JOINTS`) and/or skeleton joints; `rig` is a rig
-    mapping (file) for every take (docs/rigs.md).
+    mapping (file) for every take (docs/rigs.md); with `swivel` (and all three arm
+    roles fitted) the swivel density's training data is gathered too.
     """
     extra = tuple(j for j in joints if j not in ARM_JOINTS)
-    want_swivel = all(j in joints for j in ARM_JOINTS)
+    want_swivel = swivel and all(j in joints for j in ARM_JOINTS)
     s = samples_from_file(
         path, sides, strict=strict, extra_joints=extra, rig=rig, swivel=want_swivel
     )
@@ -106,6 +108,7 @@ def _map(
     skip_bad: bool,
     joints: tuple[str, ...],
     rig=None,
+    swivel: bool = True,
 ) -> tuple[list[TakeStats], list[tuple[str, str]]]:
     done, skipped = [], []
 
@@ -127,12 +130,17 @@ def _map(
             handle(
                 p,
                 lambda p=p, sd=sd: take_stats(
-                    p, sd, strict=strict, grid=grid, joints=joints, rig=rig
+                    p, sd, strict=strict, grid=grid, joints=joints, rig=rig, swivel=swivel
                 ),
             )
         return done, skipped
     futures = [
-        (p, executor.submit(take_stats, p, sd, strict=strict, grid=grid, joints=joints, rig=rig))
+        (
+            p,
+            executor.submit(
+                take_stats, p, sd, strict=strict, grid=grid, joints=joints, rig=rig, swivel=swivel
+            ),
+        )
         for p, sd in zip(paths, sides, strict=True)
     ]
     try:
@@ -327,7 +335,7 @@ def fit_takes(
                 swivel=swivel,
             )  # fmt: skip
     takes, skipped = _map(
-        spaths, per_take, strict, grid, executor, progress, skip_bad, tuple(joints), rig
+        spaths, per_take, strict, grid, executor, progress, skip_bad, tuple(joints), rig, swivel
     )
     notes = [n for t in takes for n in t.notes]
     stats: dict[str, SwingTwistStats] = {}

@@ -11,9 +11,11 @@ from __future__ import annotations
 import numpy as np
 
 from romkit.arm.swivel_cost import pose_features
+from romkit.arm.take import resolve_arm_rig
 from romkit.io.motion import Motion
 from romkit.posture.swivel_predict import recorded_swivel
 from romkit.rom.takes import inserted_tpose_frames
+from romkit.skeleton import chunks
 from romkit.skeleton.calibration import Calibration
 
 __all__ = ["MIN_RADIUS", "swivel_samples_from_motion"]
@@ -51,14 +53,19 @@ def swivel_samples_from_motion(
     for side in sides:
         if not keep.size:
             break
-        rec = recorded_swivel(motion, side, keep, rig=rig, calibration=calibration)
-        ok = rec.radius >= MIN_RADIUS
-        arm = rec.arm
-        X = pose_features(
-            arm.points_to_side(rec.pose.position[ok]),
-            arm.rotations_to_side(rec.pose.rotation[ok]),
-            arm.reach,
-        )
-        xs.append(X)
-        ps.append(rec.phi[ok])
+        arm_rig = resolve_arm_rig(motion, side, rig, calibration=calibration)
+        # chunks of frames, each placed by the same reference frame: only the features
+        # and angles are kept, never the whole take's recorded swivel
+        for start in range(0, keep.size, chunks.FRAME_CHUNK):
+            part = keep[start : start + chunks.FRAME_CHUNK]
+            rec = recorded_swivel(motion, side, part, reference_frame=int(keep[0]), rig=arm_rig)
+            ok = rec.radius >= MIN_RADIUS
+            arm = rec.arm
+            X = pose_features(
+                arm.points_to_side(rec.pose.position[ok]),
+                arm.rotations_to_side(rec.pose.rotation[ok]),
+                arm.reach,
+            )
+            xs.append(X)
+            ps.append(rec.phi[ok])
     return np.concatenate(xs), np.concatenate(ps)
