@@ -11,12 +11,14 @@ import itertools
 import os
 import re
 import warnings
+from collections.abc import Callable
 
 import numpy as np
 
 from romkit.errors import BVHParseError, FrameCountWarning
 from romkit.io.bounds import MAX_ANGLE_DEG, MAX_MAGNITUDE, check_magnitudes, frame_time_problem
 from romkit.io.bvh_hierarchy import _parse_hierarchy, _skeleton_from_nodes
+from romkit.io.bvh_rows import READ_BLOCK, read_header, rows_in_blocks, whole_text
 from romkit.io.hierarchy import Skeleton
 from romkit.io.kinematics import rest_pose_positions
 from romkit.io.motion import EulerChannels, Motion
@@ -134,12 +136,15 @@ def _diagnose_motion_block(data: bytes, n_channels: int, first_line: int, path: 
 def _check_motion_bounds(
     skeleton: Skeleton,
     values: np.ndarray,
-    data: bytes,
+    data: bytes | Callable[[], bytes],
     first_line: int,
     path: str,
     start: int = 0,
 ) -> None:
-    """Rotations within `MAX_ANGLE_DEG`, translations within `MAX_MAGNITUDE` (file units)."""
+    """Rotations within `MAX_ANGLE_DEG`, translations within `MAX_MAGNITUDE` (file units).
+
+    `data` is the file's text, or a function that reads it (only to name a bad line).
+    """
     cols = [(skeleton.names[j], c) for j, ch in enumerate(skeleton.channels) for c in ch]
     limits = np.array([MAX_ANGLE_DEG if c.endswith("rotation") else MAX_MAGNITUDE for _, c in cols])
 
@@ -148,7 +153,8 @@ def _check_motion_bounds(
 
     def raise_at(row: int, message: str) -> BVHParseError:
         # np.loadtxt skips blank lines: the row-th non-blank line holds the row.
-        nonblank = (i for i, ln in enumerate(data[start:].split(b"\n")) if ln.strip())
+        text = data() if callable(data) else data
+        nonblank = (i for i, ln in enumerate(text[start:].split(b"\n")) if ln.strip())
         return BVHParseError(
             message, path, first_line + next(itertools.islice(nonblank, row, None))
         )
@@ -281,7 +287,17 @@ def read_bvh(
     """
     spath = os.fspath(path)
     with open(spath, "rb") as fh:
-        raw = fh.read()
+        raw, done = read_header(fh)  # up to the Frame Time line; the rows are still in `fh`
+        big = done and os.fstat(fh.fileno()).st_size - fh.tell() > READ_BLOCK
+        if not big:  # a small file is parsed in one piece
+            raw += fh.read()
+        return _read_bvh(raw, fh if big else None, spath, strict=strict, unit=unit, scale=scale)
+
+
+def _read_bvh(
+    raw: bytes, fh, spath: str, *, strict: bool, unit: str, scale: float | None
+) -> Motion:
+    """`read_bvh` of the file's bytes `raw`: all of them, or the header and `fh` at the rows."""
     if raw.startswith(b"\xef\xbb\xbf"):
         raw = raw[3:]
     m = re.search(rb"^[ \t]*MOTION[ \t\r]*$", raw, re.MULTILINE | re.IGNORECASE)
@@ -337,9 +353,16 @@ def read_bvh(
         )
     del head, lines  # the header is parsed; the text is held once, as `raw`
     n_ch = skel_file.n_channels
-    values = _parse_motion_block(raw, n_ch, lineno + 1, spath, start=pos)
-    _check_motion_bounds(skel_file, values, raw, lineno + 1, spath, start=pos)
-    del raw  # parsed: drop the text before building the motion
+    values, whole = None, fh is None
+    if not whole:  # a big file: its rows parsed in blocks, the text never held whole
+        values = rows_in_blocks(fh, raw[pos:], n_ch, declared)
+        if values is None:  # a bad row: the whole text, to name its line
+            raw, whole = whole_text(fh), True
+    if values is None:
+        values = _parse_motion_block(raw, n_ch, lineno + 1, spath, start=pos)
+    text = raw if whole else (lambda: whole_text(fh))  # only to name a bad line
+    _check_motion_bounds(skel_file, values, text, lineno + 1, spath, start=pos)
+    del raw, text  # parsed: drop the text before building the motion
     if n_ch == 0:
         values = np.zeros((declared, 0))
     found = values.shape[0]

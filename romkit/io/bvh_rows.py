@@ -1,0 +1,123 @@
+"""The MOTION rows of a big BVH file, parsed a block of bytes at a time.
+
+A 1e6-frame take is ~750 MB of text for ~750 MB of values: read whole, both are held
+at once. `romkit.io.bvh.read_bvh` reads a file's header line by line (`read_header`)
+and, when more than `READ_BLOCK` bytes of rows follow, parses them in blocks of whole
+lines (`rows_in_blocks`) with the same `np.loadtxt` call as a small file's, into one
+array: the same values, with the text never held whole. A block that does not parse
+sends the reader back to the whole text (`whole_text`), to name the bad line.
+"""
+
+from __future__ import annotations
+
+import io
+import re
+import warnings
+
+import numpy as np
+
+__all__ = ["READ_BLOCK", "read_header", "rows_in_blocks", "whole_text"]
+
+_MOTION_RE = re.compile(rb"^(\xef\xbb\xbf)?[ \t]*MOTION[ \t\r]*$", re.IGNORECASE)
+#: A BVH file with more than this many bytes of rows is parsed in blocks of this size:
+#: its text is never held whole beside its values.
+READ_BLOCK = 1 << 23
+#: A header (HIERARCHY to Frame Time) longer than this is read with the rest of the file.
+MAX_HEADER = 1 << 25
+
+
+def read_header(fh) -> tuple[bytes, bool]:
+    """The file's bytes up to the second non-blank line after MOTION.
+
+    Parameters
+    ----------
+    fh : file object
+        Opened in binary mode, at the start of the file.
+
+    Returns
+    -------
+    header : bytes
+        The lines read (all of them if the file has no MOTION line or its header is
+        longer than `MAX_HEADER`).
+    done : bool
+        Whether they end with the second non-blank line after MOTION (``Frame Time:``).
+    """
+    parts, size, after = [], 0, -1
+    for line in fh:
+        parts.append(line)
+        size += len(line)
+        if after < 0 and _MOTION_RE.match(line):
+            after = 0
+        elif after >= 0 and line.strip():
+            after += 1
+        if after == 2 or size > MAX_HEADER:
+            break
+    return b"".join(parts), after == 2
+
+
+def rows_in_blocks(fh, first: bytes, n_channels: int, declared: int) -> np.ndarray | None:
+    """The data rows `first` + the rest of `fh`, parsed `READ_BLOCK` bytes at a time.
+
+    Parameters
+    ----------
+    fh : file object
+        Binary, at the bytes after `first`.
+    first : bytes
+        The rows' bytes already read.
+    n_channels : int
+        Values per row.
+    declared : int
+        The rows ``Frames:`` declares (the array is allocated for them; more are kept).
+
+    Returns
+    -------
+    ndarray, shape (n_rows, n_channels) or None
+        The values; None at the first block `np.loadtxt` refuses, or with a wrong
+        column count or a non-finite value (or no channels).
+    """
+    if not n_channels:
+        return None
+    out = np.empty((max(declared, 0), n_channels))
+    extra: list[np.ndarray] = []
+    n, carry = 0, first
+    while True:
+        block = fh.read(READ_BLOCK)
+        data = carry + block
+        cut = data.rfind(b"\n") + 1 if block else len(data)  # whole lines only
+        data, carry = data[:cut], data[cut:]
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")  # "input contained no data"
+                rows = np.loadtxt(io.BytesIO(data), dtype=float, comments=None, ndmin=2)
+        except ValueError:
+            return None
+        if rows.size:
+            if rows.shape[1] != n_channels or not np.isfinite(rows).all():
+                return None
+            k = max(0, min(rows.shape[0], out.shape[0] - n))  # rows beyond `Frames:`: extra
+            out[n : n + k] = rows[:k]
+            if k < rows.shape[0]:
+                extra.append(rows[k:])
+            n += rows.shape[0]
+        if not block:
+            break
+    if extra:
+        return np.concatenate([out, *extra])
+    return out[:n]
+
+
+def whole_text(fh) -> bytes:
+    """The whole file's bytes, without a UTF-8 BOM.
+
+    Parameters
+    ----------
+    fh : file object
+        Binary.
+
+    Returns
+    -------
+    bytes
+    """
+    fh.seek(0)
+    raw = fh.read()
+    return raw[3:] if raw.startswith(b"\xef\xbb\xbf") else raw
