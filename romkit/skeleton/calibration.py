@@ -317,9 +317,9 @@ class _Scan:
         if new:
             out = [np.empty(self.motion.n_frames) for _ in new]
             for f, p in self._positions():
-                for o, pr in zip(out, new):
+                for o, pr in zip(out, new, strict=True):
                     o[f] = calibration_scores(self.motion.skeleton, p, pr)
-            self.scored += list(zip(new, out))
+            self.scored += list(zip(new, out, strict=True))
         return [self._get(pr) for pr in pairs]  # type: ignore[misc]
 
     def _get(self, pair) -> np.ndarray | None:
@@ -366,7 +366,7 @@ def find_calibration_frame(
             if cand is not None:
                 cands.append(cand)
         pair, best_score = None, np.inf
-        for cand, score in zip(cands, scan.scores(cands)):  # one pass for all of them
+        for cand, score in zip(cands, scan.scores(cands), strict=True):  # one pass for all
             top = float(score.min())
             if pair is None or top < best_score:
                 pair, best_score = cand, top
