@@ -49,7 +49,9 @@ def swivel_samples_from_motion(
         Radians.
     """
     keep = np.setdiff1d(np.arange(motion.n_frames), inserted_tpose_frames(motion))
-    xs, ps = [np.zeros((0, 12))], [np.zeros(0)]
+    X = np.empty((keep.size * len(sides), 12))  # filled in place: no concatenated copy
+    phi = np.empty(X.shape[0])
+    n = 0
     for side in sides:
         if not keep.size:
             break
@@ -61,11 +63,12 @@ def swivel_samples_from_motion(
             rec = recorded_swivel(motion, side, part, reference_frame=int(keep[0]), rig=arm_rig)
             ok = rec.radius >= MIN_RADIUS
             arm = rec.arm
-            X = pose_features(
+            k = int(ok.sum())
+            X[n : n + k] = pose_features(
                 arm.points_to_side(rec.pose.position[ok]),
                 arm.rotations_to_side(rec.pose.rotation[ok]),
                 arm.reach,
             )
-            xs.append(X)
-            ps.append(rec.phi[ok])
-    return np.concatenate(xs), np.concatenate(ps)
+            phi[n : n + k] = rec.phi[ok]
+            n += k
+    return X[:n], phi[:n]
