@@ -19,7 +19,7 @@ from romkit.io.kinematics import Pose, forward_kinematics
 from romkit.io.motion import Motion
 from romkit.rom.features import ARM_JOINTS, arm_joint_quaternions, bone_axis
 from romkit.rom.takes import inserted_tpose_frames
-from romkit.skeleton.calibration import calibration_from_motion
+from romkit.skeleton.calibration import Calibration, calibration_from_motion
 from romkit.skeleton.chunks import FRAME_CHUNK, pose_chunks
 from romkit.skeleton.rigfile import load_rig
 
@@ -69,6 +69,7 @@ def samples_from_motion(
     drop_tpose: bool = True,
     extra_joints: tuple[str, ...] = (),
     rig=None,
+    calibration: Calibration | None = None,
 ) -> TakeSamples:
     """The samples of one take.
 
@@ -85,6 +86,9 @@ def samples_from_motion(
         Their axes are in ``TakeSamples.axes``.
     rig : RigMapping or path, optional
         A rig mapping file (docs/rigs.md); by default the arms are detected.
+    calibration : Calibration, optional
+        The take's calibration, if already computed (`calibration_from_motion` with the
+        rig's ``rest_frame``).
 
     Notes
     -----
@@ -109,12 +113,16 @@ def samples_from_motion(
         pose = Pose(full.positions[keep], full.rotations[keep], full.end_sites[keep])
     # else each stage runs over chunks of frames (`pose_chunks`): bounded memory
     rest = mapping.rest_frame if mapping is not None else None
-    calibration = calibration_from_motion(motion, rest, pose=full)
+    if calibration is None:
+        calibration = calibration_from_motion(motion, rest, pose=full)
     chains, errors = arm_chains_from_motion(motion, rig=mapping, calibration=calibration)
-    angles: list[np.ndarray] = []
-    joints: dict[str, list[np.ndarray]] = {k: [] for k in ARM_JOINTS}
+    arm_sides = [side for side in sides if side in chains]
+    n_rows = used_motion.n_frames * len(arm_sides)  # filled in place: no concatenated copies
+    angles = np.empty((n_rows, 7))
+    joints = {k: np.empty((n_rows, 4)) for k in ARM_JOINTS}
     roles: dict[str, dict[str, str | None]] = {}
     used = {}
+    row = 0
     for side in sides:
         if side not in chains:
             notes.append(f"{name}: no {side} arm used ({errors.get(side)})")
@@ -123,9 +131,11 @@ def samples_from_motion(
             used_motion, side, chain=chains[side], calibration=calibration, pose=pose
         )
         for m, p in pose_chunks(used_motion, pose):
-            angles.append(arm_angles_from_motion(m, side, rig=arm_rig, pose=p))
+            rows = slice(row, row + m.n_frames)
+            angles[rows] = arm_angles_from_motion(m, side, rig=arm_rig, pose=p)
             for k, q in arm_joint_quaternions(m, side, rig=arm_rig, pose=p).items():
-                joints[k].append(q)
+                joints[k][rows] = q
+            row += m.n_frames
         roles[side] = arm_rig.chain.names(motion.skeleton)
         used[side] = used_motion.n_frames
     axes = {}
@@ -134,7 +144,7 @@ def samples_from_motion(
             notes.append(f"{name}: no joint named {jname!r}, not fitted")
             continue
         j = motion.skeleton.index(jname)
-        joints[jname] = [used_motion.joint_quaternions(j)]
+        joints[jname] = np.asarray(used_motion.joint_quaternions(j), dtype=float)
         axes[jname] = bone_axis(motion.skeleton, j)
     src = {
         "path": name,
@@ -144,13 +154,7 @@ def samples_from_motion(
         "sides": list(used),
         "joints": roles,
     }
-    return TakeSamples(
-        [src],
-        np.concatenate(angles) if angles else np.zeros((0, 7)),
-        {k: (np.concatenate(v) if v else np.zeros((0, 4))) for k, v in joints.items()},
-        notes,
-        axes,
-    )
+    return TakeSamples([src], angles, joints, notes, axes)
 
 
 def samples_from_file(
@@ -173,15 +177,27 @@ def samples_from_file(
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         motion = read_motion(path, strict=strict)
+    mapping = load_rig(rig)
+    calibration = None
+    if swivel:  # one calibration scan for both
+        rest = mapping.rest_frame if mapping is not None else None
+        calibration = calibration_from_motion(motion, rest)
     samples = samples_from_motion(
-        motion, sides, drop_tpose=drop_tpose, extra_joints=extra_joints, rig=rig
+        motion,
+        sides,
+        drop_tpose=drop_tpose,
+        extra_joints=extra_joints,
+        rig=mapping,
+        calibration=calibration,
     )
     samples.notes[:0] = [f"{path}: {w.message}" for w in caught]
     if swivel:
         from romkit.rom.swivel_data import swivel_samples_from_motion
 
         used = tuple(samples.sources[0]["sides"]) if samples.sources else ()
-        samples.swivel = swivel_samples_from_motion(motion, used, rig=rig)
+        samples.swivel = swivel_samples_from_motion(
+            motion, used, rig=mapping, calibration=calibration
+        )
     return samples
 
 

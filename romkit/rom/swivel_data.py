@@ -11,9 +11,12 @@ from __future__ import annotations
 import numpy as np
 
 from romkit.arm.swivel_cost import pose_features
+from romkit.arm.take import resolve_arm_rig
 from romkit.io.motion import Motion
 from romkit.posture.swivel_predict import recorded_swivel
 from romkit.rom.takes import inserted_tpose_frames
+from romkit.skeleton import chunks
+from romkit.skeleton.calibration import Calibration
 
 __all__ = ["MIN_RADIUS", "swivel_samples_from_motion"]
 
@@ -23,7 +26,11 @@ MIN_RADIUS = 0.05
 
 
 def swivel_samples_from_motion(
-    motion: Motion, sides: tuple[str, ...] = ("left", "right"), *, rig=None
+    motion: Motion,
+    sides: tuple[str, ...] = ("left", "right"),
+    *,
+    rig=None,
+    calibration: Calibration | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Pose features and swivel angles of a take's arms, both sides pooled.
 
@@ -32,6 +39,8 @@ def swivel_samples_from_motion(
     motion : Motion
     sides : tuple of str
     rig : ArmRig, RigMapping or path, optional
+    calibration : Calibration, optional
+        The take's calibration, if already computed (`calibration_from_motion`).
 
     Returns
     -------
@@ -40,18 +49,26 @@ def swivel_samples_from_motion(
         Radians.
     """
     keep = np.setdiff1d(np.arange(motion.n_frames), inserted_tpose_frames(motion))
-    xs, ps = [np.zeros((0, 12))], [np.zeros(0)]
+    X = np.empty((keep.size * len(sides), 12))  # filled in place: no concatenated copy
+    phi = np.empty(X.shape[0])
+    n = 0
     for side in sides:
         if not keep.size:
             break
-        rec = recorded_swivel(motion, side, keep, rig=rig)
-        ok = rec.radius >= MIN_RADIUS
-        arm = rec.arm
-        X = pose_features(
-            arm.points_to_side(rec.pose.position[ok]),
-            arm.rotations_to_side(rec.pose.rotation[ok]),
-            arm.reach,
-        )
-        xs.append(X)
-        ps.append(rec.phi[ok])
-    return np.concatenate(xs), np.concatenate(ps)
+        arm_rig = resolve_arm_rig(motion, side, rig, calibration=calibration)
+        # chunks of frames, each placed by the same reference frame: only the features
+        # and angles are kept, never the whole take's recorded swivel
+        for start in range(0, keep.size, chunks.FRAME_CHUNK):
+            part = keep[start : start + chunks.FRAME_CHUNK]
+            rec = recorded_swivel(motion, side, part, reference_frame=int(keep[0]), rig=arm_rig)
+            ok = rec.radius >= MIN_RADIUS
+            arm = rec.arm
+            k = int(ok.sum())
+            X[n : n + k] = pose_features(
+                arm.points_to_side(rec.pose.position[ok]),
+                arm.rotations_to_side(rec.pose.rotation[ok]),
+                arm.reach,
+            )
+            phi[n : n + k] = rec.phi[ok]
+            n += k
+    return X[:n], phi[:n]
