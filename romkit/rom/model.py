@@ -1,10 +1,9 @@
 """`RomModel`: the learnt range of motion of the arm, saved and loaded as one file.
 
-A model holds a `SwingTwistDensity` per arm joint (shoulder, elbow, wrist, in the
-anatomical side-frame coordinates of `romkit.rom.features`) and, optionally, the
-arm's learnt angle limits (`romkit.rom.limits.LearntLimits`). It answers
-`pdf(joint, rotations)` and, for eq. 5 of the naturalness cost, the per-joint
-densities of arm postures `densities(v)`.
+A model holds a `SwingTwistDensity` per arm joint (shoulder, elbow, wrist, in the side
+frames of `romkit.rom.features`) and, optionally, the arm's learnt angle limits
+(`LearntLimits`). It answers `pdf(joint, rotations)` and, for eq. 5 of the naturalness
+cost, the per-joint densities of arm postures `densities(v)`.
 """
 
 from __future__ import annotations
@@ -21,11 +20,10 @@ import numpy as np
 from romkit import __version__
 from romkit.arm.joint_limits import JointLimits
 from romkit.rom.conditional import SwivelDensity
-from romkit.rom.density_fit import FittedTable, fit_table
 from romkit.rom.density_state import state_of_density
 from romkit.rom.features import ARM_JOINTS, arm_joint_quaternions_from_angles
 from romkit.rom.grid import SwingTwistStats
-from romkit.rom.limits import LearntLimits, estimate_limits
+from romkit.rom.limits_result import LearntLimits
 from romkit.rom.modelfile import (
     CONVENTIONS,
     RomModelFileError,
@@ -36,6 +34,7 @@ from romkit.rom.table import SwingTwistTable
 
 if TYPE_CHECKING:
     from romkit.rom.density import SwingTwistDensity
+    from romkit.rom.density_fit import FittedTable
 
 __all__ = ["DEFAULT_MODEL", "RomModel", "fit_joint_densities"]
 
@@ -47,11 +46,13 @@ def _fit_density(st: SwingTwistStats, density_params: dict[str, Any]) -> SwingTw
     # the scikit-learn estimator: slow to import; `RomModel.fit` needs only `_fit_table`
     from romkit.rom.density import SwingTwistDensity
 
-    # the bone axis the statistics were taken about
+    # (the bone axis the statistics were taken about)
     return SwingTwistDensity(axis=st.frame[2], **density_params).fit_stats(st)
 
 
 def _fit_table(st: SwingTwistStats, density_params: dict[str, Any]) -> FittedTable:
+    from romkit.rom.density_fit import fit_table  # fitting only: loading needs none of it
+
     return fit_table(st, density_params)
 
 
@@ -229,6 +230,8 @@ class RomModel:
         limits = None  # with an executor the densities' tasks run beside the limits
         if want_limits:
             assert angles is not None  # `want_limits` implies it
+            from romkit.rom.limits import estimate_limits  # fitting only
+
             limits = estimate_limits(
                 angles, max_samples=limit_samples, random_state=random_state,
                 executor=executor, progress=stage("limits"), **(limit_params or {}),
@@ -309,8 +312,7 @@ class RomModel:
         path : str or path-like
             A regular file or a new path (links, devices and FIFOs are refused).
         overwrite : bool, default True
-            Whether an existing file may be replaced; False raises `FileExistsError`
-            instead (what ``romkit fit`` does without ``--force``).
+            Whether an existing file may be replaced (else `FileExistsError`).
         """
         header: dict[str, Any] = {
             "romkit_version": __version__,
