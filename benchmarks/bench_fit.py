@@ -67,7 +67,7 @@ def run(argv: list[str]) -> dict:
 
 STAGES = r"""
 import json, sys, time, warnings
-import romkit.rom.fitting as F, romkit.rom.model as M
+import romkit.rom.fitting as F, romkit.rom.limits as LIM
 t = {}
 def wrap(mod, name, key):
     f = getattr(mod, name)
@@ -76,11 +76,11 @@ def wrap(mod, name, key):
     setattr(mod, name, g)
 wrap(F, "_map", "read_angles_stats")
 angles_seen = []
-est = M.estimate_limits
+est = LIM.estimate_limits
 def timed_limits(V, *a, **k):
     angles_seen.append(V); t0 = time.process_time(); r = est(V, *a, **k)
     t["limits"] = time.process_time() - t0; return r
-M.estimate_limits = timed_limits
+LIM.estimate_limits = timed_limits  # RomModel.fit imports it from there when fitting
 t0 = time.process_time()
 with warnings.catch_warnings(record=True) as caught:
     warnings.simplefilter("always")
@@ -94,7 +94,7 @@ def limits(L):
 # the old defaults' data: a seeded subset of 3000 samples (same subset for the same seed)
 with warnings.catch_warnings():
     warnings.simplefilter("ignore")
-    sub = M.estimate_limits(angles_seen[0], max_samples=3000, random_state=0)
+    sub = est(angles_seen[0], max_samples=3000, random_state=0)
 print(json.dumps({"stages": t, **limits(m.limits), "subset_3000": limits(sub),
     "bandwidths": {j: [d.bandwidth_, d.twist_bandwidth_] for j, d in m.densities_.items()},
     "warnings": [str(w.message)[:200] for w in caught]}))

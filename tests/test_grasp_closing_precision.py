@@ -130,3 +130,20 @@ def test_closed_form_distance_is_the_minimum(shape):
     assert np.all(d <= dense + 1e-8)
     assert np.all(dense - d <= step + 1e-12)
     np.testing.assert_allclose(shape.signed_distance(on_seg), d, atol=1e-15)
+
+
+def test_illinois_refines_brackets_to_the_closed_form_root():
+    # f(x) = cos x - 0.5 on brackets of several widths around pi/3 (and one kinked f)
+    good = np.array([0.0, 0.9, 1.0, 0.2])
+    bad = np.array([1.5, 1.2, 1.1, 2.0])
+    f = lambda x: np.cos(x) - 0.5  # noqa: E731
+    g, b = closing._illinois(f, good, bad, f(good), f(bad), 8)
+    assert np.all(f(g) > 0) and np.all(f(b) <= 0)  # still brackets
+    np.testing.assert_allclose(g, np.pi / 3, atol=1e-9)
+    kink = lambda x: np.minimum(np.cos(x) - 0.5, 1.2 - x)  # noqa: E731  root 1.0472 (cos)
+    g, b = closing._illinois(kink, good, bad, kink(good), kink(bad), 12)
+    np.testing.assert_allclose(g, np.pi / 3, atol=1e-6)
+    # where the secant is undefined (an infinite end) the step is a bisection
+    g, b = closing._illinois(f, np.array([0.0]), np.array([2.0]), np.array([np.inf]),
+                             f(np.array([2.0])), 1)  # fmt: skip
+    assert g[0] == 1.0 or b[0] == 1.0

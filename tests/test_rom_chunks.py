@@ -40,10 +40,34 @@ def test_samples_in_chunks_equal_the_whole_take(monkeypatch, name):
     ref = samples_from_motion(motion)
     n = motion.n_frames
     monkeypatch.setattr(chunks, "FRAME_CHUNK", n // 5 + 1)
-    monkeypatch.setattr(dataset, "FRAME_CHUNK", n // 5 + 1)
+    monkeypatch.setattr(chunks, "SHARED_JOINTS", 1)  # no shared whole-take FK
     monkeypatch.setattr(takes, "_CHUNK", n // 3 + 1)
     got = samples_from_motion(motion)
     assert got.sources == ref.sources
     np.testing.assert_allclose(got.angles, ref.angles, rtol=0, atol=1e-10)
     for j, q in ref.joints.items():
         np.testing.assert_allclose(got.joints[j], q, rtol=0, atol=1e-10)
+
+
+def test_a_fit_computes_one_fk_per_take(monkeypatch):
+    # Every whole-take forward kinematics made while gathering a take's samples and its
+    # swivel data (the fit's per-frame stage): one, shared by the calibration scan, the
+    # rigs' twist fit, the angles, the joint rotations and the recorded swivel.
+    import romkit.arm.take as arm_take
+    import romkit.skeleton.calibration as calibration
+
+    path = shared("cmu/01_01.bvh")
+    sizes: list[int] = []
+    for mod in (chunks, calibration, arm_take, dataset):
+        fk = mod.forward_kinematics
+
+        def counted(m, *args, _fk=fk, **kwargs):
+            sizes.append(m.n_frames)
+            return _fk(m, *args, **kwargs)
+
+        monkeypatch.setattr(mod, "forward_kinematics", counted)
+    got = dataset.samples_from_file(path, swivel=True)
+    n = read_bvh(path).n_frames
+    assert chunks.shares_one_fk(read_bvh(path))
+    assert [s for s in sizes if s > 1] == [n], sizes  # single frames: the arm models
+    assert got.swivel is not None and got.swivel[1].size > n  # both arms' swivel data

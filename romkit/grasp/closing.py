@@ -91,7 +91,33 @@ def _required_mask(names):
     return per, "palm" in names
 
 
-def _close_level(hand, grasp_type, primitive, R, p, angles, level, scan_steps, bisections):
+def _illinois(f, good, bad, f_good, f_bad, steps):
+    """Refine brackets ``f(good) > 0 >= f(bad)`` by `steps` Illinois regula-falsi steps.
+
+    Each step evaluates `f` once for every bracket (vectorised) at the secant point
+    (the midpoint where the secant is undefined, e.g. where f is infinite), keeps the
+    bracket, and halves the kept end's value when that end was kept twice in a row
+    (the Illinois rule, superlinear on smooth f).
+    """
+    kept = np.zeros(np.shape(good), dtype=np.int8)  # +1: good kept last, -1: bad kept
+    for _ in range(steps):
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = f_good / (f_good - f_bad)
+        t = np.where(np.isfinite(t), np.clip(t, 1e-3, 1.0 - 1e-3), 0.5)
+        m = good + t * (bad - good)
+        fm = f(m)
+        ok = fm > 0
+        f_bad = np.where(ok & (kept == -1), 0.5 * f_bad, f_bad)
+        f_good = np.where(~ok & (kept == 1), 0.5 * f_good, f_good)
+        good, f_good = np.where(ok, m, good), np.where(ok, fm, f_good)
+        bad, f_bad = np.where(ok, bad, m), np.where(ok, f_bad, fm)
+        kept = np.where(ok, -1, 1).astype(np.int8)
+    return good, bad
+
+
+def _close_level(
+    hand, grasp_type, primitive, R, p, angles, level, scan_steps, refinements, bisections
+):
     """One joint level (1 MCP / thumb CMC, 2 PIP / MCP, 3 DIP / IP) of all digits."""
     n = angles.shape[0]
     lo, hi = hand.limits
@@ -135,12 +161,21 @@ def _close_level(hand, grasp_type, primitive, R, p, angles, level, scan_steps, b
     # bracket: `good` clear of the object, `bad` touching it
     good = np.where(up, g, b)
     bad = np.where(up, b, g)
-    for _ in range(bisections):
-        m = 0.5 * (good + bad)
-        fm, _ = f(m, angles, R, p)
-        ok = fm > 0
-        good = np.where(ok, m, good)
-        bad = np.where(ok, bad, m)
+    if bisections is not None:
+        for _ in range(bisections):
+            m = 0.5 * (good + bad)
+            fm, _ = f(m, angles, R, p)
+            ok = fm > 0
+            good = np.where(ok, m, good)
+            bad = np.where(ok, bad, m)
+    else:  # the scan's distances at the bracket's ends start the regula falsi
+        fb = np.take_along_axis(fg, first[:, None, :], 1)[:, 0]
+        fp = np.take_along_axis(fg, np.maximum(first - 1, 0)[:, None, :], 1)[:, 0]
+        fp = np.where(first >= 1, fp, f0)
+        good, bad = _illinois(
+            lambda m: f(m, angles, R, p)[0], good, bad,
+            np.where(up, fp, fb), np.where(up, fb, fp), refinements,
+        )  # fmt: skip
     still = ~up & (f0 >= -1e-12)  # touching already
     act = np.where(up, closes, moves) & ~still
     theta = np.where(act, np.where(found, good, end), theta0)
@@ -158,7 +193,8 @@ def close_hand(
     wrist_p: np.ndarray,
     tolerance: float = 1e-3,
     scan_steps: int = 32,
-    bisections: int = 15,
+    refinements: int = 8,
+    bisections: int | None = None,
 ) -> HandGrasp:
     """Close the hand of `grasp_type` on `primitive` for one or many wrist poses.
 
@@ -174,8 +210,14 @@ def close_hand(
         Wrist joint centres, world, metres; broadcasts with `wrist_R`.
     tolerance : float
         Metres: a segment within this distance touches.
-    scan_steps, bisections : int
-        Angles scanned per joint to bracket the first contact, and bisection steps.
+    scan_steps : int
+        Angles scanned per joint to bracket the first contact.
+    refinements : int
+        Illinois regula-falsi steps that refine each bracket (8: the contacts of
+        the example scenes within micrometres of 32 bisections).
+    bisections : int, optional
+        Refine by this many bisections instead (the earlier routine, 15 by default
+        then; 2**-15 of a scan step).
 
     Returns
     -------
@@ -195,7 +237,7 @@ def close_hand(
     at_limit = np.zeros((n, 20), dtype=bool)
     for level in (1, 2, 3):
         angles, limit = _close_level(
-            hand, grasp_type, primitive, R, p, angles, level, scan_steps, bisections
+            hand, grasp_type, primitive, R, p, angles, level, scan_steps, refinements, bisections
         )
         at_limit |= limit
     d, contacts = _world_distances(hand, primitive, R, p, angles, np.arange(len(SEGMENT_NAMES)))

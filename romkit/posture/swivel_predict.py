@@ -32,6 +32,7 @@ from romkit.arm.joint_limits import JointLimits
 from romkit.arm.model import ArmModel, arm_model_from_motion
 from romkit.arm.swivel_cost import physical_limits
 from romkit.arm.take import arm_trajectory_from_motion, resolve_arm_rig
+from romkit.io.kinematics import Pose
 from romkit.io.motion import Motion
 from romkit.posture.swivel import search_swivel
 from romkit.skeleton import chunks
@@ -113,6 +114,7 @@ def recorded_swivel(
     world_up: ArrayLike = (0.0, 1.0, 0.0),
     rig=None,
     calibration: Calibration | None = None,
+    pose: Pose | None = None,
 ) -> RecordedSwivel:
     """Wrist poses, elbows and swivel angles of one arm of a take.
 
@@ -130,6 +132,8 @@ def recorded_swivel(
         The arm's rig or a rig mapping file (docs/rigs.md); detected by default.
     calibration : Calibration, optional
         The take's calibration, if already computed (for a `rig` that is no `ArmRig`).
+    pose : Pose, optional
+        The whole take's forward kinematics with rotations, if already computed.
 
     Returns
     -------
@@ -137,27 +141,34 @@ def recorded_swivel(
 
     Notes
     -----
-    The frames are taken `FRAME_CHUNK` at a time, each chunk with its own forward
-    kinematics, so memory stays bounded whatever the take's length.
+    Without `pose`, the frames are taken `FRAME_CHUNK` at a time, each chunk with its
+    own forward kinematics, so memory stays bounded whatever the take's length.
     """
     frames = np.arange(motion.n_frames) if frames is None else np.asarray(frames, dtype=int)
     ref = int(frames[0]) if reference_frame is None else int(reference_frame)
-    rig = resolve_arm_rig(motion, side, rig, calibration=calibration)
+    rig = resolve_arm_rig(motion, side, rig, calibration=calibration, pose=pose)
     arm = arm_model_from_motion(motion, side, frame=ref, rig=rig)
     up = np.asarray(world_up, dtype=float)
-    step = chunks.FRAME_CHUNK
-    parts = [
-        _recorded(motion[frames[k : k + step]], side, rig, arm, up)
-        for k in range(0, max(frames.size, 1), step)
-    ]
+    if pose is not None:
+        assert pose.rotations is not None, "Expected `pose` with rotations"
+        part = Pose(pose.positions[frames], pose.rotations[frames], pose.end_sites[frames])
+        parts = [_recorded(motion[frames], side, rig, arm, up, part)]
+    else:
+        step = chunks.FRAME_CHUNK
+        parts = [
+            _recorded(motion[frames[k : k + step]], side, rig, arm, up)
+            for k in range(0, max(frames.size, 1), step)
+        ]
     cat = [np.concatenate([part[i] for part in parts]) for i in range(7)]
     hand, wrist, elbow, phi, angles, radius, up_ = cat
     return RecordedSwivel(arm, frames, WristPose(hand, wrist), elbow, phi, radius, up_, angles)
 
 
-def _recorded(part: Motion, side: str, rig, arm: ArmModel, world_up: np.ndarray) -> tuple:
+def _recorded(
+    part: Motion, side: str, rig, arm: ArmModel, world_up: np.ndarray, pose: Pose | None = None
+) -> tuple:
     """`recorded_swivel`'s per-frame arrays of some frames (hand, wrist, elbow, phi, ...)."""
-    traj = arm_trajectory_from_motion(part, side, rig=rig)
+    traj = arm_trajectory_from_motion(part, side, rig=rig, pose=pose)
     A = arm.thorax @ np.swapaxes(traj.thorax, -1, -2)  # (n, 3, 3)
 
     def to_model(x: np.ndarray) -> np.ndarray:

@@ -20,7 +20,7 @@ from romkit.io.motion import Motion
 from romkit.rom.features import ARM_JOINTS, arm_joint_quaternions, bone_axis
 from romkit.rom.takes import inserted_tpose_frames
 from romkit.skeleton.calibration import Calibration, calibration_from_motion
-from romkit.skeleton.chunks import FRAME_CHUNK, pose_chunks
+from romkit.skeleton.chunks import pose_chunks, shares_one_fk
 from romkit.skeleton.rigfile import load_rig
 
 __all__ = ["TakeSamples", "merge_samples", "samples_from_file", "samples_from_motion"]
@@ -70,6 +70,7 @@ def samples_from_motion(
     extra_joints: tuple[str, ...] = (),
     rig=None,
     calibration: Calibration | None = None,
+    pose: Pose | None = None,
 ) -> TakeSamples:
     """The samples of one take.
 
@@ -89,13 +90,16 @@ def samples_from_motion(
     calibration : Calibration, optional
         The take's calibration, if already computed (`calibration_from_motion` with the
         rig's ``rest_frame``).
+    pose : Pose, optional
+        The whole take's forward kinematics with rotations and End Sites, if already
+        computed.
 
     Notes
     -----
-    The forward kinematics of a take of up to `FRAME_CHUNK` frames is computed once and
-    shared by the calibration, the rest-twist fit, the angles and the joint rotations;
-    a longer take's is computed in chunks of frames by each stage (memory bounded
-    whatever the take's length).
+    The forward kinematics of a take that `shares_one_fk` is computed once (or given)
+    and shared by the calibration, the rest-twist fit, the angles and the joint
+    rotations; a longer take's is computed in chunks of frames by each stage (memory
+    bounded whatever the take's length).
     """
     name = motion.source or "<motion>"
     mapping = load_rig(rig)
@@ -106,9 +110,10 @@ def samples_from_motion(
     if dropped:
         notes.append(f"{name}: dropped inserted T-pose frame(s) {dropped}")
     used_motion = motion[keep]
-    full = pose = None
-    if motion.n_frames <= FRAME_CHUNK:  # one FK for the whole take, shared by every stage
+    full, pose = pose, None
+    if full is None and shares_one_fk(motion):  # one FK, shared by every stage
         full = forward_kinematics(motion, end_sites=True)
+    if full is not None:
         assert full.rotations is not None  # forward_kinematics computes them by default
         pose = Pose(full.positions[keep], full.rotations[keep], full.end_sites[keep])
     # else each stage runs over chunks of frames (`pose_chunks`): bounded memory
@@ -178,10 +183,11 @@ def samples_from_file(
         warnings.simplefilter("always")
         motion = read_motion(path, strict=strict)
     mapping = load_rig(rig)
-    calibration = None
-    if swivel:  # one calibration scan for both
-        rest = mapping.rest_frame if mapping is not None else None
-        calibration = calibration_from_motion(motion, rest)
+    # one FK (of a take not too long) and one calibration scan for the samples and the
+    # swivel data
+    full = forward_kinematics(motion, end_sites=True) if shares_one_fk(motion) else None
+    rest = mapping.rest_frame if mapping is not None else None
+    calibration = calibration_from_motion(motion, rest, pose=full)
     samples = samples_from_motion(
         motion,
         sides,
@@ -189,6 +195,7 @@ def samples_from_file(
         extra_joints=extra_joints,
         rig=mapping,
         calibration=calibration,
+        pose=full,
     )
     samples.notes[:0] = [f"{path}: {w.message}" for w in caught]
     if swivel:
@@ -196,7 +203,7 @@ def samples_from_file(
 
         used = tuple(samples.sources[0]["sides"]) if samples.sources else ()
         samples.swivel = swivel_samples_from_motion(
-            motion, used, rig=mapping, calibration=calibration
+            motion, used, rig=mapping, calibration=calibration, pose=full
         )
     return samples
 

@@ -12,6 +12,7 @@ import numpy as np
 
 from romkit.arm.swivel_cost import pose_features
 from romkit.arm.take import resolve_arm_rig
+from romkit.io.kinematics import Pose
 from romkit.io.motion import Motion
 from romkit.posture.swivel_predict import recorded_swivel
 from romkit.rom.takes import inserted_tpose_frames
@@ -31,6 +32,7 @@ def swivel_samples_from_motion(
     *,
     rig=None,
     calibration: Calibration | None = None,
+    pose: Pose | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Pose features and swivel angles of a take's arms, both sides pooled.
 
@@ -41,6 +43,9 @@ def swivel_samples_from_motion(
     rig : ArmRig, RigMapping or path, optional
     calibration : Calibration, optional
         The take's calibration, if already computed (`calibration_from_motion`).
+    pose : Pose, optional
+        The whole take's forward kinematics with rotations, if already computed: then
+        the frames are one chunk with it.
 
     Returns
     -------
@@ -55,12 +60,15 @@ def swivel_samples_from_motion(
     for side in sides:
         if not keep.size:
             break
-        arm_rig = resolve_arm_rig(motion, side, rig, calibration=calibration)
+        arm_rig = resolve_arm_rig(motion, side, rig, calibration=calibration, pose=pose)
         # chunks of frames, each placed by the same reference frame: only the features
         # and angles are kept, never the whole take's recorded swivel
-        for start in range(0, keep.size, chunks.FRAME_CHUNK):
-            part = keep[start : start + chunks.FRAME_CHUNK]
-            rec = recorded_swivel(motion, side, part, reference_frame=int(keep[0]), rig=arm_rig)
+        step = keep.size if pose is not None else chunks.FRAME_CHUNK
+        for start in range(0, keep.size, max(step, 1)):
+            part = keep[start : start + step]
+            rec = recorded_swivel(
+                motion, side, part, reference_frame=int(keep[0]), rig=arm_rig, pose=pose
+            )
             ok = rec.radius >= MIN_RADIUS
             arm = rec.arm
             k = int(ok.sum())

@@ -15,10 +15,30 @@ from collections.abc import Iterator
 from romkit.io.kinematics import Pose, forward_kinematics
 from romkit.io.motion import Motion
 
-__all__ = ["FRAME_CHUNK", "pose_chunks"]
+__all__ = ["FRAME_CHUNK", "SHARED_JOINTS", "pose_chunks", "shares_one_fk"]
 
 #: Frames per chunk: FK with rotations of a 31-joint skeleton is ~100 MB per chunk.
 FRAME_CHUNK = 1 << 15
+#: `shares_one_fk`: up to ``FRAME_CHUNK * SHARED_JOINTS`` joint-frames (4.2e6, ~400 MB
+#: of positions and rotations; 135k frames of a 31-joint skeleton) a take's forward
+#: kinematics is computed once and shared by every per-frame stage of a fit.
+SHARED_JOINTS = 128
+
+
+def shares_one_fk(motion: Motion) -> bool:
+    """Whether a take is short enough for one whole-take FK shared by every stage.
+
+    Parameters
+    ----------
+    motion : Motion
+
+    Returns
+    -------
+    bool
+        ``n_frames * n_joints <= FRAME_CHUNK * SHARED_JOINTS``; longer takes are
+        processed in chunks of `FRAME_CHUNK` frames (`pose_chunks`), memory bounded.
+    """
+    return motion.n_frames * len(motion.skeleton.names) <= FRAME_CHUNK * SHARED_JOINTS
 
 
 def pose_chunks(
