@@ -360,7 +360,7 @@ def _read_bvh(
             raw, whole = whole_text(fh), True
     if values is None:
         values = _parse_motion_block(raw, n_ch, lineno + 1, spath, start=pos)
-    text = raw if whole else (lambda: whole_text(fh))  # only to name a bad line
+    text: bytes | Callable[[], bytes] = raw if whole else (lambda: whole_text(fh))  # bad lines
     _check_motion_bounds(skel_file, values, text, lineno + 1, spath, start=pos)
     del raw, text  # parsed: drop the text before building the motion
     if n_ch == 0:
