@@ -60,15 +60,12 @@ def test_grasp_without_pictures_imports_no_scipy_stats_or_sklearn(tmp_path):
 
 
 def test_fit_imports_no_sklearn_and_its_model_builds_estimators_on_demand(tmp_path):
-    """`romkit fit` goes through numpy-only code; the estimators come when asked for.
-
-    (``--no-limits``: the limits' emcee is the limit fit's own.)"""
+    """`romkit fit` goes through numpy-only code; the estimators come when asked for."""
     out = tmp_path / "m.npz"
     mods = _modules("fit", str(ROOT / "mocap_samples" / "reach.bvh"), "-o", str(out),
                     "--no-limits", "-q")  # fmt: skip
     assert out.is_file() and "romkit.rom.density_fit" in mods
-    heavy = ("sklearn", "scipy.stats", "scipy.spatial", "emcee", "romkit.rom.density")
-    for name in (*heavy, "romkit.rom.kernels"):
+    for name in ("sklearn", "scipy.stats", "emcee", "romkit.rom.density", "romkit.rom.kernels"):
         assert not _loaded(mods, name), name
     from romkit.rom import RomModel
 

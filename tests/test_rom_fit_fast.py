@@ -205,18 +205,3 @@ def test_dask_local_cluster_gives_the_serial_model(serial_model, short_take):
     ):
         model = _fit(short_take, executor=client.get_executor())
     _assert_same_model(serial_model, model)
-
-
-def test_numpy_quaternions_of_matrices_are_scipys():
-    """`quat_from_matrix` is Rotation.from_matrix(...).as_quat(), the sign included."""
-    from scipy.spatial.transform import Rotation
-
-    from romkit.rom.features import quat_from_matrix
-
-    r = Rotation.random(2000, random_state=3)
-    half_turns = Rotation.from_rotvec(np.pi * np.eye(3))  # each branch of the largest term
-    mats = np.concatenate([r.as_matrix(), half_turns.as_matrix(), np.eye(3)[None]])
-    got = quat_from_matrix(mats)
-    want = Rotation.from_matrix(mats).as_quat()
-    np.testing.assert_allclose(got, want, atol=1e-12)
-    assert quat_from_matrix(np.zeros((0, 3, 3))).shape == (0, 4)

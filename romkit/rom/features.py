@@ -17,6 +17,7 @@ pose, with the bone axis along their first child's rest offset.
 from __future__ import annotations
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 from romkit.arm.angles import mirror_rotations, segment_rotations_from_arm_angles
 from romkit.arm.rig import ArmRig
@@ -31,54 +32,12 @@ __all__ = [
     "arm_joint_quaternions",
     "arm_joint_quaternions_from_angles",
     "bone_axis",
-    "quat_from_matrix",
 ]
 
 #: The arm joints a ROM model learns, proximal first.
 ARM_JOINTS = ("shoulder", "elbow", "wrist")
 #: Long axis of every arm segment in its anatomical frame.
 DISTAL_AXIS = np.array([0.0, -1.0, 0.0])
-
-
-def quat_from_matrix(m: np.ndarray) -> np.ndarray:
-    """Scalar-last quaternions of rotation matrices, with numpy only.
-
-    The method of `scipy.spatial.transform.Rotation.from_matrix` (Markley 2008: the
-    largest of ``w, x, y, z`` from the diagonal, the others from the off-diagonal
-    terms), so the same quaternions, sign included, to rounding; without the import of
-    ``scipy.spatial`` (about half a second), which `romkit fit` otherwise needs for this
-    alone.
-
-    Parameters
-    ----------
-    m : ndarray, shape (n, 3, 3)
-        Rotation matrices.
-
-    Returns
-    -------
-    ndarray, shape (n, 4)
-        Unit quaternions, scalar-last.
-    """
-    m = np.asarray(m, dtype=float)
-    diag = np.stack([m[:, 0, 0], m[:, 1, 1], m[:, 2, 2]], axis=1)
-    trace = diag.sum(axis=1)
-    choice = np.argmax(np.column_stack([diag, trace]), axis=1)
-    q = np.empty((m.shape[0], 4))
-    for i in range(3):  # the largest is x, y or z
-        j, k = (i + 1) % 3, (i + 2) % 3
-        s = choice == i
-        mi = m[s]
-        q[s, i] = 1.0 - trace[s] + 2.0 * mi[:, i, i]
-        q[s, j] = mi[:, j, i] + mi[:, i, j]
-        q[s, k] = mi[:, k, i] + mi[:, i, k]
-        q[s, 3] = mi[:, k, j] - mi[:, j, k]
-    s = choice == 3  # the largest is w
-    mw = m[s]
-    q[s, 0] = mw[:, 2, 1] - mw[:, 1, 2]
-    q[s, 1] = mw[:, 0, 2] - mw[:, 2, 0]
-    q[s, 2] = mw[:, 1, 0] - mw[:, 0, 1]
-    q[s, 3] = 1.0 + trace[s]
-    return q / np.linalg.norm(q, axis=1, keepdims=True)
 
 
 def _relative(r_up: np.ndarray, r_fo: np.ndarray, r_ha: np.ndarray) -> dict[str, np.ndarray]:
@@ -90,7 +49,8 @@ def _relative(r_up: np.ndarray, r_fo: np.ndarray, r_ha: np.ndarray) -> dict[str,
     out = {}
     for k, m in mats.items():
         flat = m.reshape(-1, 3, 3)
-        q = quat_from_matrix(flat)
+        # scipy 1.15 and older have no empty Rotation: no frames give no quaternions
+        q = Rotation.from_matrix(flat).as_quat() if len(flat) else np.zeros((0, 4))
         out[k] = q.reshape(m.shape[:-2] + (4,))
     return out
 
