@@ -25,6 +25,11 @@ def test_pose_chunks_cover_the_take_with_its_fk():
     rot = np.concatenate([p.rotations for _, p in parts])
     np.testing.assert_allclose(pos, whole.positions, rtol=0, atol=1e-12)
     np.testing.assert_allclose(rot, whole.rotations, rtol=0, atol=1e-12)
+    # a slice of frames of a pose is views of its arrays; frame indices give copies
+    part = whole[2:9]
+    assert np.shares_memory(part.rotations, whole.rotations)
+    np.testing.assert_array_equal(part.positions, whole.positions[2:9])
+    np.testing.assert_array_equal(whole[[4, 1]].rotations, whole.rotations[[4, 1]])
     # a given whole-take pose is used as it is; a short take is one chunk
     [(m, p)] = pose_chunks(motion, whole, chunk=7)
     assert m is motion and p is whole

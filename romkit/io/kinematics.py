@@ -45,6 +45,11 @@ class Pose:
     rotations: np.ndarray | None
     end_sites: np.ndarray
 
+    def __getitem__(self, frames) -> Pose:
+        """The transforms at some frames (a slice of frames gives views, not copies)."""
+        rotations = None if self.rotations is None else self.rotations[frames]
+        return Pose(self.positions[frames], rotations, self.end_sites[frames])
+
 
 def _elementary(axis: int, c: np.ndarray, s: np.ndarray, ns: np.ndarray) -> list[list]:
     """Symbolic rotation matrix about `axis`: entries are 0, 1 or arrays."""

@@ -151,8 +151,10 @@ def recorded_swivel(
     up = np.asarray(world_up, dtype=float)
     if pose is not None:
         assert pose.rotations is not None, "Expected `pose` with rotations"
-        part = Pose(pose.positions[frames], pose.rotations[frames], pose.end_sites[frames])
-        parts = [_recorded(motion[frames], side, rig, arm, up, part)]
+        n = frames.size
+        run = n > 0 and np.array_equal(frames, np.arange(frames[0], frames[0] + n))
+        sel = slice(int(frames[0]), int(frames[0]) + n) if run else frames  # views if a run
+        parts = [_recorded(motion[sel], side, rig, arm, up, pose[sel])]
     else:
         step = chunks.FRAME_CHUNK
         parts = [

@@ -115,7 +115,7 @@ def samples_from_motion(
         full = forward_kinematics(motion, end_sites=True)
     if full is not None:
         assert full.rotations is not None  # forward_kinematics computes them by default
-        pose = Pose(full.positions[keep], full.rotations[keep], full.end_sites[keep])
+        pose = full[keep]
     # else each stage runs over chunks of frames (`pose_chunks`): bounded memory
     rest = mapping.rest_frame if mapping is not None else None
     if calibration is None:
