@@ -153,7 +153,7 @@ def recorded_swivel(
         assert pose.rotations is not None, "Expected `pose` with rotations"
         n = frames.size
         run = n > 0 and np.array_equal(frames, np.arange(frames[0], frames[0] + n))
-        sel = slice(int(frames[0]), int(frames[0]) + n) if run else frames  # views if a run
+        sel: slice | np.ndarray = slice(int(frames[0]), int(frames[0]) + n) if run else frames
         parts = [_recorded(motion[sel], side, rig, arm, up, pose[sel])]
     else:
         step = chunks.FRAME_CHUNK
