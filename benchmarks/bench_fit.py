@@ -7,7 +7,9 @@ peak memory of that process from ``os.wait4``. The baseline is ``romkit info`` o
 take, measured in the same run. The take (``cmu/01_01.bvh``) is tiled at the text level
 into temporary BVH files of 4x and 16x its frames (its inserted T-pose frame 0 once, then
 frames 1.. repeated) and, with ``--big-frames``, of about that many frames. ``--jobs 2``
-is timed against ``--jobs 1`` on the take (wall time). The peak RSS of the ~1e6-frame
+is timed against ``--jobs 1`` on the take (wall time). Each command runs ``--repeats``
+times (3), in interleaved rounds, and the minimum CPU and wall times are reported (the
+big take runs once). The peak RSS of the ~1e6-frame
 fit (``--big-frames``) has the target 2 GB. Commands run with bytecode caching on
 (`benchmarks/_env.py`), as an installed romkit does. Per-stage CPU figures (read + angles
 + statistics, densities with their bandwidth choice, limits) come from one in-process
@@ -182,6 +184,8 @@ def main() -> None:
     ap.add_argument("--big-frames", type=int, default=0, help="also fit ~this many frames")
     ap.add_argument("--baseline", type=Path, default=HERE / "fit_baseline.json")
     ap.add_argument("--json", metavar="OUT")
+    ap.add_argument("--repeats", type=int, default=3,
+                    help="interleaved runs of each command; the minimum is reported")  # fmt: skip
     args = ap.parse_args()
     romkit = str(Path(sys.executable).with_name("romkit"))
     take = args.mocap / args.take
@@ -211,9 +215,19 @@ def main() -> None:
                  ("info", "fit 1x", "fit 1x --jobs 2")]  # fmt: skip
         print(f"{'command (' + args.take + ')':34s} {'CPU s':>8s} {'wall s':>8s} "
               f"{'peak MB':>8s} {'CPU / info':>10s}", flush=True)  # fmt: skip
+        runs: dict[str, list[dict]] = {name: [] for name in order}
+        for _ in range(args.repeats):  # interleaved rounds: a slow spell hits every command
+            for name in order:
+                if name.endswith(" frames") and runs[name]:
+                    continue  # the big take's memory is measured once
+                (tmp / "m.npz").unlink(missing_ok=True)
+                runs[name].append(run(cmds[name]))
         for name in order:
-            (tmp / "m.npz").unlink(missing_ok=True)
-            r = res["commands"][name] = run(cmds[name])
+            r = res["commands"][name] = min(runs[name], key=lambda r: r["cpu_s"])
+            r = dict(r, wall_s=min(x["wall_s"] for x in runs[name]))  # each figure's minimum
+            r["cpu_s_runs"] = [x["cpu_s"] for x in runs[name]]
+            r["wall_s_runs"] = [x["wall_s"] for x in runs[name]]
+            res["commands"][name] = r
             flag = "" if r["rc"] == 0 else f"  [exit {r['rc']}] {r['stderr'][-200:]}"
             print(
                 f"romkit {name:27s} {r['cpu_s']:8.2f} {r['wall_s']:8.2f} {r['peak_mb']:8.0f} "

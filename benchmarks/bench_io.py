@@ -2,9 +2,11 @@
 
 For each take, this times in one run:
 
-- the *floor*: ``np.loadtxt`` of the MOTION block bytes (everything after the
-  ``Frame Time:`` line), already in memory: the fastest text parse numpy has, the cost of
-  parsing the numbers alone (``np.fromstring(block, sep=" ")``, slower, is shown beside it);
+- the *floor*: the fastest parse of the MOTION block bytes (everything after the
+  ``Frame Time:`` line), already in memory, into the values array: the faster of
+  ``np.loadtxt``, the fastest text parse numpy has, and romkit's own word-arithmetic
+  parser (``romkit.io.decimals.values_from_decimal_text``, which ``read_bvh`` uses), both
+  shown; ``np.fromstring(block, sep=" ")``, slower, is shown beside them;
 - romkit: ``read_bvh`` alone (parse), ``forward_kinematics`` alone on the loaded motion
   (FK), and ``forward_kinematics(read_bvh(path)).positions`` (load+FK); and the peak memory
   of load+FK (`tracemalloc`) over the size of the take's values array;
@@ -49,6 +51,7 @@ from scipy.spatial.transform import Rotation
 
 from romkit.io import read_bvh
 from romkit.io.atomic import atomic_write
+from romkit.io.decimals import values_from_decimal_text
 from romkit.skeleton import forward_kinematics
 
 #: Default folder of the real takes, ``../shared/mocap`` from the repository root.
@@ -430,7 +433,14 @@ def bench_file(path: Path, peers: list[Tool], repeats: int | None) -> dict:
     """
     raw = path.read_bytes()
     block = motion_block(raw)
-    floor, values, _ = time_call(lambda: np.loadtxt(io.BytesIO(block)), repeats)
+    loadtxt, values, _ = time_call(lambda: np.loadtxt(io.BytesIO(block)), repeats)
+    shape = values.shape  # romkit's parser is given the row count, as read_bvh gives it
+    decimals, fast, _ = time_call(
+        lambda: values_from_decimal_text(block, shape[1], rows=shape[0]), repeats
+    )
+    if fast is None or not np.array_equal(fast, values):
+        raise RuntimeError(f"values_from_decimal_text differs from np.loadtxt on {path}")
+    floor = min(loadtxt, decimals, key=lambda t: t.min)
     fromstring, _, _ = time_call(lambda: np.fromstring(block, sep=" "), repeats)
     ref = romkit_reference(path)
     n_frames, n_joints = ref.xyz.shape[:2]
@@ -483,6 +493,9 @@ def bench_file(path: Path, peers: list[Tool], repeats: int | None) -> dict:
         "bytes": len(raw),
         "floor_values": int(values.size),
         "floor": floor,
+        "floor_tool": "decimals" if floor is decimals else "loadtxt",
+        "loadtxt": loadtxt,
+        "decimals": decimals,
         "fromstring": fromstring,
         "rows": rows,
         "targets": targets,
@@ -540,15 +553,17 @@ def format_file(result: dict, label: str) -> str:
         f" {'vs romkit':>9} {'load/floor':>10} {'max|d| file u.':>14} {'reps':>5}",
     ]
     fl = result["floor"]
-    lines.append(
-        f"  {'floor':<12} {'loadtxt':<8} {_fmt_timing(fl):>20} {'':>9} {'':>22} {'':>9}"
-        f" {'1.00x':>10} {'':>14} {fl.repeats:>5}"
-    )
-    fs = result["fromstring"]
-    lines.append(
-        f"  {'fromstring':<12} {'numpy':<8} {_fmt_timing(fs):>20} {'':>9} {'':>22} {'':>9}"
-        f" {_fmt_ratio(fs.min / fl.min):>10} {'':>14} {fs.repeats:>5}"
-    )
+    for name, what, key in (
+        ("loadtxt", "numpy", "loadtxt"),
+        ("decimals", "romkit", "decimals"),
+        ("fromstring", "numpy", "fromstring"),
+    ):
+        t = result[key]
+        label = f"{name}{'*' if key == result['floor_tool'] else ''}"  # * the floor
+        lines.append(
+            f"  {label:<12} {what:<8} {_fmt_timing(t):>20} {'':>9} {'':>22} {'':>9}"
+            f" {_fmt_ratio(t.min / fl.min):>10} {'':>14} {t.repeats:>5}"
+        )
     for r in result["rows"]:
         if r.error and r.load is None:
             lines.append(f"  {r.tool:<12} {r.version:<8} failed: {r.error}")
@@ -573,7 +588,7 @@ def format_file(result: dict, label: str) -> str:
             f"({sp['fastest_peer']}): {sp['value']:.2f}x  {_pass(sp['pass'])}"
         )
     lines.append(
-        f"  target: romkit load <= {TARGET_FLOOR_RATIO:g}x the floor (np.loadtxt): "
+        f"  target: romkit load <= {TARGET_FLOOR_RATIO:g}x the floor ({result['floor_tool']}): "
         f"{fr['value']:.2f}x  {_pass(fr['pass'])}"
     )
     mr = result["targets"]["peak_memory_over_values"]

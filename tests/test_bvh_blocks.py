@@ -32,13 +32,18 @@ def _small_blocks(monkeypatch, size: int) -> list[int]:
     monkeypatch.setattr(bvh, "READ_BLOCK", size)
     monkeypatch.setattr(bvh_rows, "READ_BLOCK", size)
     reads: list[int] = []
-    real = bvh_rows.np.loadtxt
+    real, real_fast = bvh_rows.np.loadtxt, bvh_rows.values_from_decimal_text
 
     def loadtxt(buf, *args, **kwargs):
         reads.append(len(buf.getbuffer()))
         return real(buf, *args, **kwargs)
 
+    def fast(data, *args, **kwargs):
+        reads.append(len(data))
+        return real_fast(data, *args, **kwargs)
+
     monkeypatch.setattr(bvh_rows.np, "loadtxt", loadtxt)
+    monkeypatch.setattr(bvh_rows, "values_from_decimal_text", fast)
     return reads
 
 

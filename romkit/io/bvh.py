@@ -19,6 +19,7 @@ from romkit.errors import BVHParseError, FrameCountWarning
 from romkit.io.bounds import MAX_ANGLE_DEG, MAX_MAGNITUDE, check_magnitudes, frame_time_problem
 from romkit.io.bvh_hierarchy import _parse_hierarchy, _skeleton_from_nodes
 from romkit.io.bvh_rows import READ_BLOCK, read_header, rows_in_blocks, whole_text
+from romkit.io.decimals import values_from_decimal_text
 from romkit.io.hierarchy import Skeleton
 from romkit.io.kinematics import rest_pose_positions
 from romkit.io.motion import EulerChannels, Motion
@@ -58,19 +59,23 @@ def _locate_bad_token(
 
 
 def _parse_motion_block(
-    data: bytes, n_channels: int, first_line: int, path: str, start: int = 0
+    data: bytes, n_channels: int, first_line: int, path: str, start: int = 0, rows: int = 0
 ) -> np.ndarray:
     """Parse the data rows after `Frame Time:`, ``data[start:]``.
 
-    The fast path is `np.loadtxt`, which itself rejects rows whose value count
-    changes and tokens that are not numbers; any failure, a wrong column count or a
-    non-finite value switches to `_diagnose_motion_block`, which finds the line.
+    The fast path is `values_from_decimal_text` (plain decimals), then `np.loadtxt`,
+    which itself rejects rows whose value count changes and tokens that are not
+    numbers; any failure, a wrong column count or a non-finite value switches to
+    `_diagnose_motion_block`, which finds the line.
 
     Returns
     -------
     values : ndarray, shape (n_rows, n_channels)
     """
     if n_channels:
+        fast = values_from_decimal_text(data, n_channels, start=start, rows=rows)
+        if fast is not None:
+            return fast
         try:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")  # "input contained no data"
@@ -359,7 +364,7 @@ def _read_bvh(
         if values is None:  # a bad row: the whole text, to name its line
             raw, whole = whole_text(fh), True
     if values is None:
-        values = _parse_motion_block(raw, n_ch, lineno + 1, spath, start=pos)
+        values = _parse_motion_block(raw, n_ch, lineno + 1, spath, start=pos, rows=declared)
     text: bytes | Callable[[], bytes] = raw if whole else (lambda: whole_text(fh))  # bad lines
     _check_motion_bounds(skel_file, values, text, lineno + 1, spath, start=pos)
     del raw, text  # parsed: drop the text before building the motion

@@ -3,7 +3,7 @@
 A 1e6-frame take is ~750 MB of text for ~750 MB of values: read whole, both are held
 at once. `romkit.io.bvh.read_bvh` reads a file's header line by line (`read_header`)
 and, when more than `READ_BLOCK` bytes of rows follow, parses them in blocks of whole
-lines (`rows_in_blocks`) with the same `np.loadtxt` call as a small file's, into one
+lines (`rows_in_blocks`) with the same parsers as a small file's, into one
 array: the same values, with the text never held whole. A block that does not parse
 sends the reader back to the whole text (`whole_text`), to name the bad line.
 """
@@ -11,10 +11,13 @@ sends the reader back to the whole text (`whole_text`), to name the bad line.
 from __future__ import annotations
 
 import io
+import os
 import re
 import warnings
 
 import numpy as np
+
+from romkit.io.decimals import values_from_decimal_text
 
 __all__ = ["READ_BLOCK", "read_header", "rows_in_blocks", "whole_text"]
 
@@ -77,6 +80,11 @@ def rows_in_blocks(fh, first: bytes, n_channels: int, declared: int) -> np.ndarr
     """
     if not n_channels:
         return None
+    try:  # hostile `Frames:`: no more rows than the bytes left can hold (2 a value)
+        left = os.fstat(fh.fileno()).st_size - fh.tell() + len(first)
+        declared = min(declared, left // (2 * n_channels) + 1)
+    except (AttributeError, OSError, io.UnsupportedOperation):
+        pass
     out = np.empty((max(declared, 0), n_channels))
     extra: list[np.ndarray] = []
     n, carry = 0, first
@@ -85,12 +93,18 @@ def rows_in_blocks(fh, first: bytes, n_channels: int, declared: int) -> np.ndarr
         data = carry + block
         cut = data.rfind(b"\n") + 1 if block else len(data)  # whole lines only
         data, carry = data[:cut], data[cut:]
-        try:
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore")  # "input contained no data"
-                rows = np.loadtxt(io.BytesIO(data), dtype=float, comments=None, ndmin=2)
-        except ValueError:
-            return None
+        if not data.strip():  # no whole line yet (or only blank ones)
+            if block:
+                continue
+            break
+        rows = values_from_decimal_text(data, n_channels)
+        if rows is None:  # not plain decimals: np.loadtxt parses it, or refuses it
+            try:
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore")  # "input contained no data"
+                    rows = np.loadtxt(io.BytesIO(data), dtype=float, comments=None, ndmin=2)
+            except ValueError:
+                return None
         if rows.size:
             if rows.shape[1] != n_channels or not np.isfinite(rows).all():
                 return None
