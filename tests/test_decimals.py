@@ -169,3 +169,38 @@ def test_hostile_frame_count_allocates_nothing_big(tmp_path):
         m = read_bvh(path)
     assert m.n_frames == read_bvh(SAMPLES / "reach.bvh").n_frames
     assert any(issubclass(w.category, FrameCountWarning) for w in caught)
+
+
+def test_mutated_text_is_parsed_right_or_refused():
+    # Random byte edits of a real motion block: the fast path either refuses the text
+    # (None: np.loadtxt then parses or reports it) or returns exactly what a line-by-line
+    # `float` parse gives; it never returns a wrong value or a wrong row.
+    raw = (SAMPLES / "reach.bvh").read_bytes()
+    start = raw.index(b"\n", raw.index(b"Frame Time")) + 1
+    lines = raw[start:].split(b"\n")[:6]
+    block = b"\n".join(lines) + b"\n"
+    n = len(lines[0].split())
+    rng = np.random.default_rng(3)
+    alphabet = list(b"0123456789.-+ \t\n\r") + [0, 11, 12, 44, 47, 95, 101, 69, 97, 255]
+    accepted = 0
+    for _ in range(3000):
+        text = bytearray(block)
+        for _ in range(int(rng.integers(1, 4))):
+            at = int(rng.integers(len(text)))
+            op, byte = rng.integers(3), int(rng.choice(alphabet))
+            if op == 0:
+                text[at] = byte
+            elif op == 1:
+                text.insert(at, byte)
+            else:
+                del text[at]
+        got = values_from_decimal_text(bytes(text), n)
+        if got is None:
+            continue
+        accepted += 1
+        rows = [ln.split() for ln in bytes(text).split(b"\n") if ln.split()]
+        assert all(len(r) == n for r in rows), bytes(text)
+        want = np.array([[float(t) for t in r] for r in rows]).reshape(-1, n)
+        np.testing.assert_array_equal(got, want)
+        np.testing.assert_array_equal(np.signbit(got), np.signbit(want))
+    assert 300 < accepted < 3000  # both branches are exercised
