@@ -2,7 +2,7 @@
 
 The MOTION block of a BVH file is hundreds of thousands of numbers such as ``-17.3198``.
 `np.loadtxt` parses them one character at a time; `values_from_decimal_text` parses
-them a few vectorised passes at a time, about three times as fast, and returns the same
+them a few vectorised passes at a time, about twice as fast, and returns the same
 float64 values, bit for bit:
 
 1. The token boundaries come from one comparison of the bytes with the space.
