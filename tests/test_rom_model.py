@@ -72,6 +72,23 @@ def test_save_load_round_trip(small_fit, tmp_path):
     assert h["provenance"]["takes"][0]["path"].endswith("synth_arm_c.bvh")
 
 
+def test_stored_model_file_round_trips_and_the_shipped_one_is_stored(small_fit, tmp_path):
+    m = small_fit.model
+    m.save(tmp_path / "deflated.npz")
+    m.save(tmp_path / "stored.npz", compress=False)
+    kinds = {
+        name: {zi.compress_type for zi in zipfile.ZipFile(tmp_path / name).infolist()}
+        for name in ("deflated.npz", "stored.npz")
+    }
+    assert kinds == {"deflated.npz": {zipfile.ZIP_DEFLATED}, "stored.npz": {zipfile.ZIP_STORED}}
+    v = np.random.default_rng(1).uniform(-0.5, 1.5, (300, 7))
+    a, b = RomModel.load(tmp_path / "deflated.npz"), RomModel.load(tmp_path / "stored.npz")
+    np.testing.assert_array_equal(a.densities(v), b.densities(v))
+    # every grasp reads the shipped model: stored, not deflated (python -m romkit.rom.default)
+    shipped = zipfile.ZipFile(REPO / "romkit" / "data" / "default_rom.npz")
+    assert {zi.compress_type for zi in shipped.infolist()} == {zipfile.ZIP_STORED}
+
+
 def test_densities_are_the_joint_pdfs_of_the_posture(small_fit):
     m = small_fit.model
     v = np.radians(

@@ -105,7 +105,7 @@ def main(out: str | Path | None = None) -> Path:
         out = Path(__file__).resolve().parents[1] / "data" / DEFAULT_MODEL
     model = fit_default_model().model
     assert model is not None  # fit_default_model raises otherwise
-    model.save(out)
+    model.save(out, compress=False)  # read by every grasp: stored, ~40 ms faster to load
     return Path(out)
 
 

@@ -24,12 +24,7 @@ from romkit.rom.density_state import state_of_density
 from romkit.rom.features import ARM_JOINTS, arm_joint_quaternions_from_angles
 from romkit.rom.grid import SwingTwistStats
 from romkit.rom.limits_result import LearntLimits
-from romkit.rom.modelfile import (
-    CONVENTIONS,
-    RomModelFileError,
-    read_model_file,
-    write_model_file,
-)
+from romkit.rom.modelfile import CONVENTIONS, RomModelFileError, read_model_file, write_model_file
 from romkit.rom.table import SwingTwistTable
 
 if TYPE_CHECKING:
@@ -304,7 +299,9 @@ class RomModel:
         return np.nan_to_num(out, nan=0.0)
 
     # ------------------------------------------------------------------ files
-    def save(self, path: str | os.PathLike, *, overwrite: bool = True) -> None:
+    def save(
+        self, path: str | os.PathLike, *, overwrite: bool = True, compress: bool = True
+    ) -> None:
         """Write the model as a versioned ``.npz`` with a JSON header, atomically.
 
         Parameters
@@ -313,6 +310,9 @@ class RomModel:
             A regular file or a new path (links, devices and FIFOs are refused).
         overwrite : bool, default True
             Whether an existing file may be replaced (else `FileExistsError`).
+        compress : bool, default True
+            Deflate the arrays (``np.savez_compressed``); False stores them as they are,
+            ~3x the bytes, read ~40 ms faster (the shipped default model).
         """
         header: dict[str, Any] = {
             "romkit_version": __version__,
@@ -342,7 +342,7 @@ class RomModel:
             header["feasible"] = {"names": list(f.names), "source": f.source}
             arrays["feasible/lower"] = np.asarray(self.feasible.lower, dtype=float)
             arrays["feasible/upper"] = np.asarray(self.feasible.upper, dtype=float)
-        write_model_file(path, header, arrays, overwrite=overwrite)
+        write_model_file(path, header, arrays, overwrite=overwrite, compress=compress)
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> RomModel:

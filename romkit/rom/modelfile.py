@@ -74,6 +74,7 @@ def write_model_file(
     arrays: dict[str, np.ndarray],
     *,
     overwrite: bool = True,
+    compress: bool = True,
 ) -> None:
     """Write a model file atomically.
 
@@ -86,6 +87,8 @@ def write_model_file(
         Numeric arrays (no object dtype).
     overwrite : bool, default True
         Whether an existing file may be replaced (`FileExistsError` if not).
+    compress : bool, default True
+        Deflate the members (`np.savez_compressed`), or store them (`np.savez`).
     """
     head = {"format": FORMAT, "version": VERSION, **header}
     text = json_text(head, os.fspath(path))
@@ -98,7 +101,7 @@ def write_model_file(
             raise TypeError(f"Expected a numeric array for {k!r}, got dtype object")
         payload[k] = arr
     buf = io.BytesIO()
-    np.savez_compressed(buf, **payload)
+    (np.savez_compressed if compress else np.savez)(buf, **payload)
     with atomic_write(path, "wb", overwrite=overwrite) as fh:
         fh.write(buf.getvalue())
 
