@@ -97,3 +97,22 @@ def test_bad_scene_is_an_error_without_traceback(tmp_path, capsys):
     assert main(["grasp", str(bad), "-o", str(tmp_path)]) == 1
     err = capsys.readouterr().err
     assert "objects[0].radius" in err and "Traceback" not in err
+
+
+def test_grasp_command_freezes_the_collector_for_the_solve_only(tmp_path, monkeypatch, capsys):
+    import gc
+
+    import romkit.scene.solve as solve
+
+    seen = []
+    real = solve.solve_scene
+
+    def spy(*args, **kwargs):
+        seen.append(gc.get_freeze_count())
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(solve, "solve_scene", spy)
+    before = gc.get_freeze_count()
+    assert main(["grasp", str(SCENES / "mug.yaml"), "-o", str(tmp_path), "-q"]) == 0
+    assert seen and seen[0] > before  # the imported modules' objects are frozen
+    assert gc.get_freeze_count() == before  # and given back to the collector after
