@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from conftest import SAMPLES, all_shared_bvh, shared
 
-import romkit.io.bvh as bvh
+import romkit.io.bvh_rows as bvh_rows
 import romkit.io.decimals as decimals
 from romkit.errors import FrameCountWarning
 from romkit.io.bvh import read_bvh
@@ -152,7 +152,7 @@ def test_real_takes_parse_as_float_does(name):
 def test_read_bvh_same_motion_without_the_fast_path(monkeypatch):
     path = shared("cmu/01_01.bvh")
     fast = read_bvh(path)
-    monkeypatch.setattr(bvh, "values_from_decimal_text", lambda *a, **k: None)
+    monkeypatch.setattr(bvh_rows, "values_from_decimal_text", lambda *a, **k: None)
     slow = read_bvh(path)
     np.testing.assert_array_equal(fast.quaternions, slow.quaternions)
     np.testing.assert_array_equal(fast.translations, slow.translations)

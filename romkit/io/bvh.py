@@ -6,7 +6,6 @@ and converted in a few vectorised numpy passes over its bytes.
 
 from __future__ import annotations
 
-import io
 import itertools
 import os
 import re
@@ -18,8 +17,7 @@ import numpy as np
 from romkit.errors import BVHParseError, FrameCountWarning
 from romkit.io.bounds import MAX_ANGLE_DEG, MAX_MAGNITUDE, check_magnitudes, frame_time_problem
 from romkit.io.bvh_hierarchy import _parse_hierarchy, _skeleton_from_nodes
-from romkit.io.bvh_rows import READ_BLOCK, read_header, rows_in_blocks, whole_text
-from romkit.io.decimals import values_from_decimal_text
+from romkit.io.bvh_rows import READ_BLOCK, parse_rows, read_header, rows_in_blocks, whole_text
 from romkit.io.hierarchy import Skeleton
 from romkit.io.kinematics import rest_pose_positions
 from romkit.io.motion import EulerChannels, Motion
@@ -63,30 +61,18 @@ def _parse_motion_block(
 ) -> np.ndarray:
     """Parse the data rows after `Frame Time:`, ``data[start:]``.
 
-    The fast path is `values_from_decimal_text` (plain decimals), then `np.loadtxt`,
-    which itself rejects rows whose value count changes and tokens that are not
-    numbers; any failure, a wrong column count or a non-finite value switches to
-    `_diagnose_motion_block`, which finds the line.
+    The fast path is `romkit.io.bvh_rows.parse_rows` (plain decimals, else
+    `np.loadtxt`, which itself rejects rows whose value count changes and tokens that
+    are not numbers); any failure, a wrong column count or a non-finite value switches
+    to `_diagnose_motion_block`, which finds the line.
 
     Returns
     -------
     values : ndarray, shape (n_rows, n_channels)
     """
     if n_channels:
-        fast = values_from_decimal_text(data, n_channels, start=start, rows=rows)
-        if fast is not None:
-            return fast
-        try:
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore")  # "input contained no data"
-                buf = io.BytesIO(data)  # shares `data`'s buffer: no copy of the text
-                buf.seek(start)
-                values = np.loadtxt(buf, dtype=float, comments=None, ndmin=2)
-        except ValueError:
-            values = None
-        if values is not None and values.size == 0:
-            values = values.reshape(0, n_channels)
-        if values is not None and values.shape[1] == n_channels and np.isfinite(values).all():
+        values = parse_rows(data, n_channels, start=start, rows=rows)
+        if values is not None:
             return values
     return _diagnose_motion_block(data[start:], n_channels, first_line, path)
 

@@ -19,7 +19,7 @@ import numpy as np
 
 from romkit.io.decimals import values_from_decimal_text
 
-__all__ = ["READ_BLOCK", "read_header", "rows_in_blocks", "whole_text"]
+__all__ = ["READ_BLOCK", "parse_rows", "read_header", "rows_in_blocks", "whole_text"]
 
 _MOTION_RE = re.compile(rb"^(\xef\xbb\xbf)?[ \t]*MOTION[ \t\r]*$", re.IGNORECASE)
 #: A BVH file with more than this many bytes of rows is parsed in blocks of this size:
@@ -97,17 +97,10 @@ def rows_in_blocks(fh, first: bytes, n_channels: int, declared: int) -> np.ndarr
             if block:
                 continue
             break
-        rows = values_from_decimal_text(data, n_channels)
-        if rows is None:  # not plain decimals: np.loadtxt parses it, or refuses it
-            try:
-                with warnings.catch_warnings():
-                    warnings.simplefilter("ignore")  # "input contained no data"
-                    rows = np.loadtxt(io.BytesIO(data), dtype=float, comments=None, ndmin=2)
-            except ValueError:
-                return None
+        rows = parse_rows(data, n_channels)
+        if rows is None:
+            return None
         if rows.size:
-            if rows.shape[1] != n_channels or not np.isfinite(rows).all():
-                return None
             k = max(0, min(rows.shape[0], out.shape[0] - n))  # rows beyond `Frames:`: extra
             out[n : n + k] = rows[:k]
             if k < rows.shape[0]:
@@ -118,6 +111,47 @@ def rows_in_blocks(fh, first: bytes, n_channels: int, declared: int) -> np.ndarr
     if extra:
         return np.concatenate([out, *extra])
     return out[:n]
+
+
+def parse_rows(data: bytes, n_channels: int, *, start: int = 0, rows: int = 0) -> np.ndarray | None:
+    """The rows of values of ``data[start:]``, or None if they do not parse.
+
+    Plain decimals by `values_from_decimal_text`, anything else by `np.loadtxt`, the
+    text read in place.
+
+    Parameters
+    ----------
+    data : bytes
+        Lines of values.
+    n_channels : int
+        Values per row, at least 1.
+    start : int
+        Offset of the first line in `data`.
+    rows : int
+        Rows expected (`Frames:`), to allocate the array at once.
+
+    Returns
+    -------
+    ndarray, shape (n_rows, n_channels) or None
+        The values; None when `np.loadtxt` refuses the text, a row holds another count
+        of values or a value is not finite (the caller then names the bad line).
+    """
+    fast = values_from_decimal_text(data, n_channels, start=start, rows=rows)
+    if fast is not None:
+        return fast
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # "input contained no data"
+            buf = io.BytesIO(data)  # shares `data`'s buffer: no copy of the text
+            buf.seek(start)
+            values = np.loadtxt(buf, dtype=float, comments=None, ndmin=2)
+    except ValueError:
+        return None
+    if values.size == 0:
+        return values.reshape(0, n_channels)
+    if values.shape[1] != n_channels or not np.isfinite(values).all():
+        return None
+    return values
 
 
 def whole_text(fh) -> bytes:
