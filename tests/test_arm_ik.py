@@ -18,7 +18,7 @@ from romkit.arm import (
     swivel_reference,
     thorax_from_directions,
 )
-from romkit.arm.ik import REFERENCE_AXIS, SINGULAR_AXIS
+from romkit.arm.ik import REFERENCE_AXIS, SINGULAR_AXIS, PreparedIK
 from romkit.arm.joint_limits import JointLimits, jarm_1995_limits
 
 SIDES = ("left", "right")
@@ -294,3 +294,29 @@ def test_feasible_swivel_edge_cases():
     np.testing.assert_array_equal(fs.reachable, [True, False])
     tight = JointLimits(np.zeros(7), np.full(7, 1e-3))
     assert feasible_swivel(arm, pose, tight, n=90).intervals(0).shape == (0, 2)
+
+
+@pytest.mark.parametrize("side", SIDES)
+def test_prepared_ik_is_solve_ik_bit_for_bit(side):
+    """The pose-level work done once, then any phi and any subset of the poses: the
+    same numbers as solving from scratch (reachable, too far and too close alike)."""
+    arm = tilted_arm(side)
+    rng = np.random.default_rng(11)
+    n = 40
+    rot = Rotation.random(n, random_state=3).as_matrix()
+    # wrists from inside the shell to beyond full reach
+    dirs = rng.normal(size=(n, 3))
+    dirs /= np.linalg.norm(dirs, axis=-1, keepdims=True)
+    reach = arm.lengths[0] + arm.lengths[1]
+    pos = arm.shoulder + dirs * rng.uniform(0.0, 1.2 * reach, (n, 1))
+    poses = WristPose(rot, pos)
+    prepared = PreparedIK(arm, poses)
+    idx = np.r_[rng.permutation(n), rng.integers(0, n, 10)]  # every pose, some twice
+    phi = rng.uniform(-np.pi, np.pi, idx.size)
+    got = prepared.solve(phi, idx)
+    want = solve_ik(arm, WristPose(rot[idx], pos[idx]), phi)
+    for name in ("angles", "elbow", "reachable", "reason", "miss_distance", "phi"):
+        np.testing.assert_array_equal(getattr(got, name), getattr(want, name), err_msg=name)
+    assert {0, 1} <= set(want.reason.tolist())  # both reachable and too-far poses
+    full = prepared.solve(0.3)
+    np.testing.assert_array_equal(full.angles, solve_ik(arm, poses, 0.3).angles)

@@ -77,6 +77,7 @@ def test_contacts_match_the_iterative_routine(name, monkeypatch):
     R, p = R.reshape(-1, 3, 3)[:10], p.reshape(-1, 3)[:10]  # 10 candidates: fast enough
     new = closing.close_hand(hand, grasp_type, prim, R, p)
     monkeypatch.setattr(closing, "segment_distance", _old_segment_distance)
+    monkeypatch.setattr(closing, "segment_signed_distance", lambda *a: _old_segment_distance(*a)[0])
     old = closing.close_hand(hand, grasp_type, prim, R, p, bisections=32)
     np.testing.assert_allclose(new.finger_angles, old.finger_angles, atol=1e-5)
     np.testing.assert_allclose(new.distances, old.distances, atol=1e-6)

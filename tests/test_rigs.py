@@ -118,9 +118,10 @@ PHI_BOUND = 3.0
 KNOWN = {
     ("cmu/01_01.amc", "v0"): (
         "2.1 deg both arms: every joint's world rotation is the same in the BVH and the "
-        "ASF/AMC (test_asf_and_bvh_differ_only_in_rest_offsets), but the BVH's rest "
-        "offsets lean the pelvis-to-shoulders line 2.1 deg more, so the thorax frames "
-        "read from the two rest poses differ by 2.1 deg about the left axis"
+        "ASF/AMC (test_asf_and_bvh_differ_only_in_rest_offsets), but the BVH drops the "
+        "thorax bone (Neck and LeftShoulder at OFFSET 0 0 0 under Spine1: its arm joints "
+        "sit 11.66 cm lower, hips and spine coincide), so its pelvis-to-shoulders line "
+        "leans 2.1 deg more and the thorax frames differ by 2.1 deg about the left axis"
     ),
     (CC, "v4"): (
         "23 / 9 deg (left / right), a near-constant offset (IQR +-4 deg): the CC hand's "

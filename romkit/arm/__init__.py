@@ -28,6 +28,7 @@ if TYPE_CHECKING:
     from romkit.arm.ik import (
         IKReason,
         IKResult,
+        PreparedIK,
         WristPose,
         solve_ik,
         swivel_angle_from_positions,
@@ -50,6 +51,7 @@ __all__ = [
     "IKReason",
     "IKResult",
     "NaturalnessCost",
+    "PreparedIK",
     "WristPose",
     "anatomical_zero_axes",
     "arm_angles_from_segment_rotations",
@@ -97,6 +99,7 @@ _WHERE = {
     "ik": (
         "IKReason",
         "IKResult",
+        "PreparedIK",
         "WristPose",
         "solve_ik",
         "swivel_angle_from_positions",

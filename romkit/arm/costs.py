@@ -17,6 +17,7 @@ from romkit.arm.model import ArmModel, segment_directions_from_arm_angles
 from romkit.arm.swivel_cost import DENSITY_KINDS, swivel_density_cost, swivel_of
 
 __all__ = [
+    "DEFAULT_WEIGHTS",
     "DISCOMFORT_PRESETS",
     "DensityModel",
     "NaturalnessCost",
@@ -25,6 +26,17 @@ __all__ = [
     "displacement_cost",
     "potential_energy_cost",
 ]
+
+#: Weights of the naturalness terms: those that won on held-out real takes in
+#: benchmarks/validate_swivel.py (leave-one-take-out prediction of the swivel angle on
+#: CMU, OptiTrack and mocapbank takes; see docs/validation_takes.md). Also
+#: `romkit.arm.score.DEFAULT_WEIGHTS` (the same dict).
+DEFAULT_WEIGHTS: dict[str, float] = {
+    "displacement": 1.0,
+    "potential": 0.01,
+    "discomfort": 1.0,
+    "density": 3.0,
+}
 
 #: Discomfort presets: ``seed`` as printed in the method's paper, ``marler2009`` default.
 DISCOMFORT_PRESETS = ("marler2009", "seed")

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from romkit.arm.ik import WristPose, solve_ik
+from romkit.arm.ik import PreparedIK, WristPose, solve_ik
 from romkit.arm.joint_limits import JointLimits
 from romkit.arm.model import ArmModel
 
@@ -59,8 +59,8 @@ class FeasibleSwivel:
         return hit.reshape(self.shape)
 
 
-def _inside(arm: ArmModel, pose: WristPose, phi: np.ndarray, limits: JointLimits) -> np.ndarray:
-    res = solve_ik(arm, pose, phi)
+def _inside(ik: PreparedIK, phi: np.ndarray, limits: JointLimits) -> np.ndarray:
+    res = ik.solve(phi)
     return limits.contains(res.angles) & res.reachable
 
 
@@ -105,18 +105,18 @@ def feasible_swivel(
     h = 2 * np.pi / n
     grid = -np.pi + h * np.arange(n)
     col = WristPose(flat.rotation[:, None], flat.position[:, None])
-    inside = _inside(arm, col, grid, limits)  # (m, n)
+    inside = _inside(PreparedIK(arm, col), grid, limits)  # (m, n)
     reachable = solve_ik(arm, flat, 0.0).reachable
     nxt = np.roll(inside, -1, axis=1)
     pi_idx, k_idx = np.nonzero(inside != nxt)
     lo = grid[k_idx].copy()
     hi = lo + h
     enter = ~inside[pi_idx, k_idx]  # outside at lo -> the boundary starts an interval
-    sub = WristPose(flat.rotation[pi_idx], flat.position[pi_idx])
+    sub = PreparedIK(arm, WristPose(flat.rotation[pi_idx], flat.position[pi_idx]))
     n_iter = int(np.ceil(np.log2(h / tol))) if lo.size else 0
     for _ in range(n_iter):
         mid = 0.5 * (lo + hi)
-        same = _inside(arm, sub, mid, limits) == inside[pi_idx, k_idx]
+        same = _inside(sub, mid, limits) == inside[pi_idx, k_idx]
         lo = np.where(same, mid, lo)
         hi = np.where(same, hi, mid)
     b = 0.5 * (lo + hi)

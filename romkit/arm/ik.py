@@ -43,12 +43,14 @@ from romkit.arm.angles import (
     wrist_angles_from_matrix_entries,
 )
 from romkit.arm.model import ArmModel
+from romkit.arm.wrist_pose import WristPose
 
 __all__ = [
     "REFERENCE_AXIS",
     "SINGULAR_AXIS",
     "IKReason",
     "IKResult",
+    "PreparedIK",
     "WristPose",
     "solve_ik",
     "swivel_angle_from_positions",
@@ -72,62 +74,6 @@ class IKReason(IntEnum):
     OK = 0
     TOO_FAR = 1
     TOO_CLOSE = 2
-
-
-@dataclass(frozen=True)
-class WristPose:
-    """Target hand rotation and wrist position in world coordinates.
-
-    Parameters
-    ----------
-    rotation : array-like, shape (..., 3, 3)
-        Hand segment frame (as `ArmModel.forward` returns it).
-    position : array-like, shape (..., 3)
-        Wrist joint centre, metres. Leading shapes must broadcast with `rotation`'s.
-    """
-
-    rotation: np.ndarray
-    position: np.ndarray
-
-    def __post_init__(self) -> None:
-        r = np.asarray(self.rotation, dtype=float)
-        p = np.asarray(self.position, dtype=float)
-        if r.shape[-2:] != (3, 3):
-            raise ValueError(f"Expected `rotation` to have shape (..., 3, 3), got {r.shape}")
-        if p.shape[-1:] != (3,):
-            raise ValueError(f"Expected `position` to have shape (..., 3), got {p.shape}")
-        np.broadcast_shapes(r.shape[:-2], p.shape[:-1])
-        object.__setattr__(self, "rotation", r)
-        object.__setattr__(self, "position", p)
-
-    @property
-    def shape(self) -> tuple[int, ...]:
-        """Broadcast leading shape of the poses."""
-        return np.broadcast_shapes(self.rotation.shape[:-2], self.position.shape[:-1])
-
-    @classmethod
-    def from_matrix(cls, T: np.ndarray) -> WristPose:
-        """From homogeneous transforms ``T`` of shape (..., 4, 4)."""
-        T = np.asarray(T, dtype=float)
-        if T.shape[-2:] != (4, 4):
-            raise ValueError(f"Expected `T` to have shape (..., 4, 4), got {T.shape}")
-        return cls(T[..., :3, :3], T[..., :3, 3])
-
-    def as_matrix(self) -> np.ndarray:
-        """Homogeneous transforms, shape (..., 4, 4)."""
-        sh = self.shape
-        T = np.zeros(sh + (4, 4))
-        T[..., :3, :3] = self.rotation
-        T[..., :3, 3] = self.position
-        T[..., 3, 3] = 1.0
-        return T
-
-    def reshape(self, *shape: int) -> WristPose:
-        """The same poses with a new leading shape."""
-        sh = self.shape
-        r = np.broadcast_to(self.rotation, sh + (3, 3)).reshape(*shape, 3, 3)
-        p = np.broadcast_to(self.position, sh + (3,)).reshape(*shape, 3)
-        return WristPose(r, p)
 
 
 @dataclass(frozen=True)
@@ -268,32 +214,102 @@ def solve_ik(arm: ArmModel, pose: WristPose, phi: ArrayLike) -> IKResult:
     axis) along ``n x (cos(phi) u + sin(phi) w)``, defined even with the elbow straight;
     ``v4, v5, v6`` decompose the remaining hand rotation. With the elbow straight
     (``d = L1 + L2``) ``v2`` and ``v4`` share an axis and ``phi`` only sets how the
-    twist is split between them.
+    twist is split between them. For fixed poses and many swivel angles in turn (a
+    search), `PreparedIK` does the pose-level work once.
     """
-    l1, l2 = float(arm.lengths[0]), float(arm.lengths[1])
+    return _solve_phi(arm, _PoseTerms.of(arm, pose), phi)
+
+
+@dataclass(frozen=True)
+class _PoseTerms:
+    """What `solve_ik` computes from the poses alone, leading shape ``P``."""
+
+    d: np.ndarray
+    reason: np.ndarray
+    miss: np.ndarray
+    v3: np.ndarray
+    c3: np.ndarray
+    s3: np.ndarray
+    alpha: np.ndarray
+    rho: np.ndarray
+    axes: tuple[np.ndarray, ...]  # nx, ny, nz, ux, uy, uz, wx, wy, wz
+    dots: tuple[np.ndarray, ...]  # n, u, w . hand column j, j = 0, 1, 2 (9 arrays)
+
+    @classmethod
+    def of(cls, arm: ArmModel, pose: WristPose) -> _PoseTerms:
+        l1, l2 = float(arm.lengths[0]), float(arm.lengths[1])
+        d, nx, ny, nz = _side_axis(arm, pose.position)
+        d_max, d_min = l1 + l2, abs(l1 - l2)
+        too_far = d > d_max + REACH_TOLERANCE
+        too_close = d < d_min - REACH_TOLERANCE
+        reason = np.where(too_far, IKReason.TOO_FAR, np.where(too_close, IKReason.TOO_CLOSE, 0))
+        miss = np.where(too_far, d - d_max, np.where(too_close, d_min - d, 0.0))
+        dc = np.clip(d, max(d_min, _TINY), d_max)
+        cos3 = np.clip((dc * dc - l1 * l1 - l2 * l2) / (2 * l1 * l2), -1.0, 1.0)
+        alpha = np.clip((l1 * l1 - l2 * l2 + dc * dc) / (2 * dc * l1), -1.0, 1.0)  # a / L1
+        ux, uy, uz, wx, wy, wz = _reference(nx, ny, nz)
+        rh = np.broadcast_to(arm.rotations_to_side(pose.rotation), d.shape + (3, 3))
+        h = [(rh[..., 0, j], rh[..., 1, j], rh[..., 2, j]) for j in range(3)]  # hand columns
+        # pose-level dot products of n, u, w with each hand column
+        dots = [a * hx + b * hy + c * hz for hx, hy, hz in h
+                for a, b, c in ((nx, ny, nz), (ux, uy, uz), (wx, wy, wz))]  # fmt: skip
+        return cls(
+            d, reason, miss, np.arccos(cos3), cos3, np.sqrt(1.0 - cos3 * cos3), alpha,
+            np.sqrt(1.0 - alpha * alpha), (nx, ny, nz, ux, uy, uz, wx, wy, wz), tuple(dots),
+        )  # fmt: skip
+
+    def take(self, index: np.ndarray) -> _PoseTerms:
+        """The terms of poses `index` (an index into the first axis)."""
+        i = index
+        return _PoseTerms(
+            self.d[i], self.reason[i], self.miss[i], self.v3[i], self.c3[i], self.s3[i],
+            self.alpha[i], self.rho[i], tuple(x[i] for x in self.axes),
+            tuple(x[i] for x in self.dots),
+        )  # fmt: skip
+
+
+class PreparedIK:
+    """`solve_ik` for fixed poses and many swivel angles: the pose-level work done once.
+
+    ``PreparedIK(arm, poses).solve(phi, index)`` equals ``solve_ik(arm,
+    WristPose(poses.rotation[index], poses.position[index]), phi)`` (poses of one leading
+    axis) to the last bit, in about half the time.
+
+    Parameters
+    ----------
+    arm : ArmModel
+    pose : WristPose
+        Leading shape ``P``.
+    """
+
+    def __init__(self, arm: ArmModel, pose: WristPose) -> None:
+        self.arm = arm
+        self.terms = _PoseTerms.of(arm, pose)
+
+    def solve(self, phi: ArrayLike, index: np.ndarray | None = None) -> IKResult:
+        """Solutions at swivel angles `phi`, for all poses or for poses `index`.
+
+        Parameters
+        ----------
+        phi : array-like
+            Radians; broadcasts with ``P`` (or with `index`'s shape).
+        index : array of int, optional
+            Poses to solve (into the first axis of ``P``), each as often as wanted.
+
+        Returns
+        -------
+        IKResult
+        """
+        terms = self.terms if index is None else self.terms.take(index)
+        return _solve_phi(self.arm, terms, phi)
+
+
+def _solve_phi(arm: ArmModel, t: _PoseTerms, phi: ArrayLike) -> IKResult:
+    l1 = float(arm.lengths[0])
     phi = np.asarray(phi, dtype=float)
-    d, nx, ny, nz = _side_axis(arm, pose.position)
-    d_max, d_min = l1 + l2, abs(l1 - l2)
-    too_far = d > d_max + REACH_TOLERANCE
-    too_close = d < d_min - REACH_TOLERANCE
-    reason = np.where(too_far, IKReason.TOO_FAR, np.where(too_close, IKReason.TOO_CLOSE, 0))
-    miss = np.where(too_far, d - d_max, np.where(too_close, d_min - d, 0.0))
-    dc = np.clip(d, max(d_min, _TINY), d_max)
-    cos3 = np.clip((dc * dc - l1 * l1 - l2 * l2) / (2 * l1 * l2), -1.0, 1.0)
-    v3 = np.arccos(cos3)
-    c3, s3 = cos3, np.sqrt(1.0 - cos3 * cos3)
-    alpha = np.clip((l1 * l1 - l2 * l2 + dc * dc) / (2 * dc * l1), -1.0, 1.0)  # a / L1
-    rho = np.sqrt(1.0 - alpha * alpha)  # r / L1
-    ux, uy, uz, wx, wy, wz = _reference(nx, ny, nz)
-    rh = arm.rotations_to_side(pose.rotation)
-    rh = np.broadcast_to(rh, d.shape + (3, 3))
-    # pose-level dot products of n, u, w with the hand frame's columns h_j
-    dots = {}
-    for j in range(3):
-        hx, hy, hz = rh[..., 0, j], rh[..., 1, j], rh[..., 2, j]
-        dots["n", j] = nx * hx + ny * hy + nz * hz
-        dots["u", j] = ux * hx + uy * hy + uz * hz
-        dots["w", j] = wx * hx + wy * hy + wz * hz
+    c3, s3, alpha, rho = t.c3, t.s3, t.alpha, t.rho
+    nx, ny, nz, ux, uy, uz, wx, wy, wz = t.axes
+    dots = {(a, j): t.dots[3 * j + k] for j in range(3) for k, a in enumerate("nuw")}
     cp, sp = np.cos(phi), np.sin(phi)
     # elbow offset direction u_phi and upper-arm frame columns (x, col1, col2)
     upx, upy, upz = cp * ux + sp * wx, cp * uy + sp * wy, cp * uz + sp * wz
@@ -320,17 +336,17 @@ def solve_ik(arm: ArmModel, pose: WristPose, phi: ArrayLike) -> IKResult:
         h00=m(0, 0),
         h20=s3 * m10 + c3 * m20,
     )
-    shape = np.broadcast_shapes(d.shape, phi.shape)
+    shape = np.broadcast_shapes(t.d.shape, phi.shape)
     angles = np.empty(shape + (7,))
-    for k, a in enumerate((v0, v1, v2, v3, v4, v5, v6)):
+    for k, a in enumerate((v0, v1, v2, t.v3, v4, v5, v6)):
         angles[..., k] = a
     el = l1 * np.stack(np.broadcast_arrays(-col1x, -col1y, -col1z), axis=-1)
     elbow = arm.points_from_side(el)
     return IKResult(
         angles=angles,
         elbow=elbow,
-        reachable=np.broadcast_to(reason == 0, shape),
-        reason=np.broadcast_to(reason.astype(np.int8), shape),
-        miss_distance=np.broadcast_to(miss, shape),
+        reachable=np.broadcast_to(t.reason == 0, shape),
+        reason=np.broadcast_to(t.reason.astype(np.int8), shape),
+        miss_distance=np.broadcast_to(t.miss, shape),
         phi=np.broadcast_to(phi, shape),
     )

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from romkit.arm.angles import ARM_DOF_NAMES
-from romkit.arm.costs import DensityModel, NaturalnessCost
+from romkit.arm.costs import DEFAULT_WEIGHTS, DensityModel, NaturalnessCost
 from romkit.arm.joint_limits import JointLimits, jarm_1995_limits
 from romkit.arm.model import arm_model_from_motion
 from romkit.arm.take import arm_angles_from_motion, resolve_arm_rig
@@ -26,16 +26,6 @@ __all__ = [
     "score_summary_dict",
     "write_scores_csv",
 ]
-
-#: Weights of the naturalness terms: those that won on held-out real takes in
-#: benchmarks/validate_swivel.py (leave-one-take-out prediction of the swivel angle on
-#: CMU, OptiTrack and mocapbank takes; see docs/validation_takes.md).
-DEFAULT_WEIGHTS: dict[str, float] = {
-    "displacement": 1.0,
-    "potential": 0.01,
-    "discomfort": 1.0,
-    "density": 3.0,
-}
 
 
 @dataclass(frozen=True)

@@ -29,7 +29,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from romkit.grasp.contact import segment_distance
+from romkit.grasp.contact import segment_distance, segment_signed_distance
 from romkit.grasp.grasp_types import GraspType
 from romkit.grasp.hand import DIP_RATIO, SEGMENT_NAMES, HandModel
 from romkit.grasp.primitives import Primitive
@@ -73,16 +73,19 @@ class HandGrasp(NamedTuple):
     complete: np.ndarray
 
 
+def _world_segments(hand, R, p, angles, which):
+    """World endpoints (M..., len(which), 3) and radii of segments `which` at angles (M..., 20)."""
+    seg = hand.segments(angles)
+    Rt = np.swapaxes(R, -1, -2)  # rows of points: x_world = x_hand R^T + p
+    pw = p[..., None, :]
+    s = seg.start[..., which, :] @ Rt + pw
+    e = seg.end[..., which, :] @ Rt + pw
+    return s, e, seg.radius[which]
+
+
 def _world_distances(hand, primitive, R, p, angles, which):
     """Distances (M..., len(which)) and contacts of segments `which` for angles (M..., 20)."""
-    seg = hand.segments(angles)
-    s = seg.start[..., which, :]
-    e = seg.end[..., which, :]
-    Rw = R[..., None, :, :]
-    pw = p[..., None, :]
-    s = pw + np.einsum("...ij,...j->...i", Rw, s)
-    e = pw + np.einsum("...ij,...j->...i", Rw, e)
-    d, _, on_surface = segment_distance(primitive, s, e, seg.radius[which])
+    d, _, on_surface = segment_distance(primitive, *_world_segments(hand, R, p, angles, which))
     return d, on_surface
 
 
@@ -136,13 +139,17 @@ def _close_level(
     seg_of = (which // 3)[None, :] == np.arange(5)[:, None]
     jl, jh = lo[joints], hi[joints]
 
-    def f(theta, base, R_, p_):
+    def at(theta, base):
         a = np.broadcast_to(base, np.shape(theta)[:-1] + (20,)).copy()
         a[..., joints] = np.where(moves, theta, a[..., joints])
         if coupled:
             dip = joints[1:] + 1
             a[..., dip] = np.clip(DIP_RATIO * a[..., joints[1:]], lo[dip], hi[dip])
-        d, _ = _world_distances(hand, primitive, R_, p_, a, which)
+        return a
+
+    def f(theta, base, R_, p_):
+        a = at(theta, base)
+        d = segment_signed_distance(primitive, *_world_segments(hand, R_, p_, a, which))
         return np.min(np.where(seg_of, d[..., None, :], np.inf), axis=-1), a
 
     theta0 = angles[:, joints]
@@ -179,7 +186,7 @@ def _close_level(
     still = ~up & (f0 >= -1e-12)  # touching already
     act = np.where(up, closes, moves) & ~still
     theta = np.where(act, np.where(found, good, end), theta0)
-    _, out = f(theta, angles, R, p)
+    out = at(theta, angles)
     limit = np.zeros((n, 20), dtype=bool)
     limit[:, joints] = act & ~found
     return out, limit

@@ -35,7 +35,7 @@ import numpy as np
 from romkit.grasp._checks import check_points
 from romkit.grasp.primitives import Primitive
 
-__all__ = ["closest_segment_parameter", "segment_distance"]
+__all__ = ["closest_segment_parameter", "segment_distance", "segment_signed_distance"]
 
 _NEWTON = 4  # rim pieces: Newton steps on the squared distance to the rim circle
 _EPS = 1e-18
@@ -64,29 +64,54 @@ def _segment_segment_t(p1, q1, p2, q2):
     return s
 
 
-def _box_candidates(box, start, end):
-    """Candidate parameters (..., 49) on segments for a box (module notes)."""
-    R, h = box.rotation, box.half_extents
-    x0 = (start - box.center) @ R
-    x1 = (end - start) @ R
+def _box_line(box, start, end):
+    """Segments in box axes, ``x(t) = x0 + t x1``: ``x0`` and ``x1`` as 3 arrays (...) each.
+
+    Axis by axis, so that every later step works on contiguous arrays (3x faster than
+    on (..., 3) ones).
+    """
+    R = box.rotation
+    x0, x1 = (start - box.center) @ R, (end - start) @ R
+    return [x0[..., i].copy() for i in range(3)], [x1[..., i].copy() for i in range(3)]
+
+
+def _box_f(box, line, t):
+    """The box's signed distance at parameters `t` (..., m) of segments `line` (box axes)."""
+    x0, x1 = line
+    h = box.half_extents
+    d = [np.abs(x0[i][..., None] + t * x1[i][..., None]) - h[i] for i in range(3)]
+    m = np.maximum(np.maximum(d[0], d[1]), d[2])
+    o = [np.maximum(di, 0.0) for di in d]
+    return np.sqrt(o[0] * o[0] + o[1] * o[1] + o[2] * o[2]) + np.minimum(m, 0.0)
+
+
+def _box_candidates(box, line):
+    """Candidate parameters (..., 49) on segments `line` (box axes) for a box (module notes)."""
+    h = box.half_extents
+    x0, x1 = line
     with np.errstate(divide="ignore", invalid="ignore"):
-        inv = 1.0 / x1  # inf for a segment parallel to a face: its crossings drop out
-        cands = [np.zeros(x0.shape[:-1]), np.ones(x0.shape[:-1])]
+        # inf for a segment parallel to a face: its crossings drop out
+        inv = [1.0 / x1[i] for i in range(3)]
+        cands = [np.zeros(x0[0].shape), np.ones(x0[0].shape)]
         for s in (1.0, -1.0, 0.0):
-            cands += list(np.moveaxis((s * h - x0) * inv, -1, 0))
+            cands += [(s * h[i] - x0[i]) * inv[i] for i in range(3)]
         for i, j in ((0, 1), (1, 2), (2, 0)):
             for si in (1.0, -1.0):
                 for sj in (1.0, -1.0):
-                    a = si * x0[..., i] - h[i] - sj * x0[..., j] + h[j]
-                    b = si * x1[..., i] - sj * x1[..., j]
+                    a = si * x0[i] - h[i] - sj * x0[j] + h[j]
+                    b = si * x1[i] - sj * x1[j]
                     cands.append(-a / b)
+        # outside pieces: the clamped axes (s_i != 0) pull x_i to s_i h_i
+        ab = {(i, si): (x0[i] - si * h[i]) * x1[i] for i in range(3) for si in (1.0, -1.0)}
+        bb = [x1[i] * x1[i] for i in range(3)]
         for s in itertools.product((1.0, -1.0, 0.0), repeat=3):
-            on = np.array(s) != 0
-            if not on.any():
+            on = [i for i in range(3) if s[i] != 0]
+            if not on:
                 continue
-            a = (x0 - np.array(s) * h)[..., on]
-            b = x1[..., on]
-            cands.append(-np.sum(a * b, axis=-1) / np.sum(b * b, axis=-1))
+            num, den = ab[on[0], s[on[0]]], bb[on[0]]
+            for i in on[1:]:
+                num, den = num + ab[i, s[i]], den + bb[i]
+            cands.append(-num / den)
     return np.stack(cands, axis=-1)
 
 
@@ -126,6 +151,22 @@ def _cylinder_candidates(cyl, line):
     return np.stack(cands, axis=-1)
 
 
+def _cylinder_f(cyl, line, t):
+    """The cylinder's signed distance at parameters `t` (..., m) of segments `line`.
+
+    From the axial coordinate and the radial distance along the segment (`_axial_line`),
+    without forming the points: ``max(dx, dy)`` inside, the norm of the positive parts
+    outside, with ``dx = r - R`` and ``dy = |h| - H/2``.
+    """
+    h0, h1, aa, ab, bb = (v[..., None] for v in line)
+    r = np.sqrt(np.maximum((aa * t + 2.0 * ab) * t + bb, 0.0))
+    dx = r - cyl.radius
+    dy = np.abs(h0 + h1 * t) - cyl.height / 2
+    ox, oy = np.maximum(dx, 0.0), np.maximum(dy, 0.0)
+    # sqrt of the squares, not np.hypot (10x slower; no overflow at these magnitudes)
+    return np.minimum(np.maximum(dx, dy), 0.0) + np.sqrt(ox * ox + oy * oy)
+
+
 def _rim_newton(cyl, line, t):
     """Newton steps from `t` (...) on ``(r - R)**2 + (|h| - H/2)**2``: a rim piece's minimum.
 
@@ -144,18 +185,42 @@ def _rim_newton(cyl, line, t):
     return t
 
 
-def _best(primitive, start, end, t):
-    """Of candidates `t` (..., m), the one of least signed distance, and that distance.
+def _best(t, f):
+    """Of candidates `t` (..., m) with values `f` (..., m), the least `f` and its ``t``.
 
     Ties (within `_TIE` m: a segment parallel to a face or to a cylinder's axis has a
     flat minimum) go to the smallest ``t``, the start of the flat stretch.
     """
-    t = np.clip(np.where(np.isfinite(t), t, 0.0), 0.0, 1.0)
-    d = end - start
-    f = primitive.signed_distance(start[..., None, :] + t[..., None] * d[..., None, :])
     fmin = np.min(f, axis=-1)
     tie = f <= fmin[..., None] + _TIE
     return np.min(np.where(tie, t, np.inf), axis=-1), fmin
+
+
+def _clean(t):
+    return np.clip(np.where(np.isfinite(t), t, 0.0), 0.0, 1.0)
+
+
+def _parameter_and_value(primitive: Primitive, start, end):
+    """`closest_segment_parameter` and the primitive's signed distance there, each (...)."""
+    start, end = np.broadcast_arrays(check_points(start, "start"), check_points(end, "end"))
+    if primitive.kind in ("sphere", "capsule"):
+        if primitive.kind == "sphere":
+            t = _segment_point_t(start, end, primitive.center)
+        else:
+            a, b = primitive.endpoints
+            t = _segment_segment_t(start, end, a, b)
+        return t, primitive.signed_distance(start + t[..., None] * (end - start))
+    if primitive.kind == "box":
+        box_line = _box_line(primitive, start, end)
+        t = _clean(_box_candidates(primitive, box_line))
+        return _best(t, _box_f(primitive, box_line, t))
+    line = _axial_line(primitive, start, end)
+    t = _clean(_cylinder_candidates(primitive, line))
+    t, f = _best(t, _cylinder_f(primitive, line, t))
+    t_rim = _rim_newton(primitive, line, t)
+    f_rim = _cylinder_f(primitive, line, t_rim[..., None])[..., 0]
+    rim = f_rim < f - _TIE
+    return np.where(rim, t_rim, t), np.where(rim, f_rim, f)
 
 
 def closest_segment_parameter(primitive: Primitive, start: np.ndarray, end: np.ndarray):
@@ -172,19 +237,31 @@ def closest_segment_parameter(primitive: Primitive, start: np.ndarray, end: np.n
     ndarray, shape (...)
         Parameter ``t`` in [0, 1]: the point ``start + t (end - start)``.
     """
-    start, end = np.broadcast_arrays(check_points(start, "start"), check_points(end, "end"))
-    if primitive.kind == "sphere":
-        return _segment_point_t(start, end, primitive.center)
-    if primitive.kind == "capsule":
-        a, b = primitive.endpoints
-        return _segment_segment_t(start, end, a, b)
-    if primitive.kind == "box":
-        return _best(primitive, start, end, _box_candidates(primitive, start, end))[0]
-    line = _axial_line(primitive, start, end)
-    t, f = _best(primitive, start, end, _cylinder_candidates(primitive, line))
-    t_rim = _rim_newton(primitive, line, t)
-    f_rim = primitive.signed_distance(start + t_rim[..., None] * (end - start))
-    return np.where(f_rim < f - _TIE, t_rim, t)
+    return _parameter_and_value(primitive, start, end)[0]
+
+
+def segment_signed_distance(primitive: Primitive, start, end, radius):
+    """Signed distance of capsule-like segments to a primitive, without the contact points.
+
+    The distance `segment_distance` returns, bit for bit, at a fraction of its cost: the
+    points are not formed (the distance is evaluated in the primitive's own coordinates
+    along the segment; it equals ``primitive.signed_distance`` of the segment's point
+    to rounding, ~1e-17 m). For the many distance-only evaluations of finger closing.
+
+    Parameters
+    ----------
+    primitive : Primitive
+    start, end : array-like, shape (..., 3)
+        Segment axis endpoints, world coordinates.
+    radius : array-like, shape (...)
+        Segment radius, metres; broadcasts with the leading shape.
+
+    Returns
+    -------
+    ndarray, shape (...)
+        Metres; negative for an overlap (minus the penetration depth of the axis).
+    """
+    return _parameter_and_value(primitive, start, end)[1] - np.asarray(radius, dtype=float)
 
 
 def segment_distance(primitive: Primitive, start, end, radius):
@@ -208,7 +285,6 @@ def segment_distance(primitive: Primitive, start, end, radius):
         Its closest point on the primitive's surface: the contact point.
     """
     start, end = np.broadcast_arrays(check_points(start, "start"), check_points(end, "end"))
-    t = closest_segment_parameter(primitive, start, end)
+    t, f = _parameter_and_value(primitive, start, end)
     on_segment = start + t[..., None] * (end - start)
-    dist = primitive.signed_distance(on_segment) - np.asarray(radius, dtype=float)
-    return dist, on_segment, primitive.closest_point(on_segment)
+    return f - np.asarray(radius, dtype=float), on_segment, primitive.closest_point(on_segment)

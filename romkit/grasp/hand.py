@@ -35,7 +35,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from romkit.arm.angles import rotation_x, rotation_y, rotation_z, side_sign
+from romkit.arm.angles import rotation_x, rotation_y, side_sign
 from romkit.grasp import hand_data as hd
 from romkit.grasp._checks import check_number, frozen_array
 
@@ -234,27 +234,45 @@ class HandModel:
         HandPose
             ``points`` (..., 5, 4, 3) and ``rotations`` (..., 5, 3, 3, 3), hand frame.
         """
+        points, rot = self._chain(angles, rotations=True)
+        return HandPose(points, rot)
+
+    def _chain(self, angles, rotations: bool):
+        """Points (..., 5, 4, 3) and, if asked, the segment frames (..., 5, 3, 3, 3).
+
+        The three flexion joints of a digit turn about the same local ``z`` with nothing
+        between them, so segment k's frame is the base frame ``B`` (abduction, then the
+        thumb's conjunct twist) turned by the cumulative flexion ``Q_k``:
+        ``B Rz(-Q_k)``, whose columns are ``cos Q_k b0 - sin Q_k b1``,
+        ``sin Q_k b0 + cos Q_k b1`` and ``b2`` (one product per digit instead of three).
+        """
         q = _check_angles(angles).reshape(np.shape(angles)[:-1] + (5, 4))
         base_p, base_R, lengths = self._geo[0], self._geo[1], self._geo[2]
         sign = np.array([hd.ABDUCTION_SIGN[d] for d in hd.DIGITS])
-        R = base_R @ rotation_x(sign * q[..., 0])
+        B = base_R @ rotation_x(sign * q[..., 0])
         # opposition: the thumb metacarpal pronates with palmar abduction (conjunct rotation)
         twist = np.zeros(5)
         twist[0] = hd.THUMB_CONJUNCT_ROTATION
-        R = R @ rotation_y(twist * q[..., 0])
-        points = [np.broadcast_to(base_p, q.shape[:-1] + (3,))]
-        rots = []
-        for k in range(3):
-            R = R @ rotation_z(-q[..., k + 1])
-            rots.append(R)
-            points.append(points[-1] - R[..., :, 1] * lengths[:, k, None])
-        pts = np.stack(points, axis=-2)
-        rot = np.stack(rots, axis=-3)
+        B = B @ rotation_y(twist * q[..., 0])
+        Q = np.cumsum(q[..., 1:], axis=-1)[..., None]  # (..., 5, 3, 1)
+        c, s = np.cos(Q), np.sin(Q)
+        b0, b1 = B[..., None, :, 0], B[..., None, :, 1]  # (..., 5, 1, 3)
+        y = s * b0 + c * b1  # (..., 5, 3, 3): segment k's y axis, along the bone (-y)
+        pts = np.empty(q.shape[:-1] + (4, 3))
+        pts[..., 0, :] = base_p
+        pts[..., 1:, :] = base_p[:, None, :] - np.cumsum(y * lengths[..., None], axis=-2)
+        rot = None
+        if rotations:
+            rot = np.empty(q.shape[:-1] + (3, 3, 3))
+            rot[..., 0] = c * b0 - s * b1
+            rot[..., 1] = y
+            rot[..., 2] = B[..., None, :, 2]
         if self.side == "right":
             m = self.mirror
             pts = pts * m
-            rot = rot * m[:, None] * m[None, :]
-        return HandPose(pts, rot)
+            if rot is not None:
+                rot = rot * m[:, None] * m[None, :]
+        return pts, rot
 
     def segments(self, angles: np.ndarray) -> HandSegments:
         """Capsule segments for contact checks, hand frame.
@@ -268,18 +286,18 @@ class HandModel:
         HandSegments
             ``start``, ``end`` shape (..., 19, 3); ``radius`` shape (19,).
         """
-        pts = self.forward(angles).points
+        pts = self._chain(angles, rotations=False)[0]
         lead = pts.shape[:-3]
-        start = pts[..., :3, :].reshape(lead + (15, 3))
-        end = pts[..., 1:, :].reshape(lead + (15, 3))
-        mc0, mc1 = self.metacarpals
-        start = np.concatenate([start, np.broadcast_to(mc0, lead + (4, 3))], axis=-2)
-        end = np.concatenate([end, np.broadcast_to(mc1, lead + (4, 3))], axis=-2)
+        start, end = np.empty(lead + (19, 3)), np.empty(lead + (19, 3))
+        # the digits' 15 segments, written through (..., 5, 3, 3) views of the first 15 rows
+        start[..., :15, :].reshape(lead + (5, 3, 3))[...] = pts[..., :3, :]
+        end[..., :15, :].reshape(lead + (5, 3, 3))[...] = pts[..., 1:, :]
+        start[..., 15:, :], end[..., 15:, :] = self.metacarpals
         return HandSegments(SEGMENT_NAMES, start, end, self.radii)
 
     def fingertips(self, angles: np.ndarray) -> np.ndarray:
         """Fingertip (distal segment end) positions, hand frame, shape (..., 5, 3)."""
-        return self.forward(angles).points[..., 3, :]
+        return self._chain(angles, rotations=False)[0][..., 3, :]
 
 
 def _check_angles(angles) -> np.ndarray:

@@ -44,7 +44,7 @@ import numpy as np
 
 from romkit.arm.costs import NaturalnessCost
 from romkit.arm.feasible import feasible_swivel
-from romkit.arm.ik import IKReason, WristPose, solve_ik
+from romkit.arm.ik import IKReason, PreparedIK, WristPose, solve_ik
 from romkit.arm.joint_limits import JointLimits
 from romkit.arm.model import ArmModel
 from romkit.posture.scan import feasible_arcs, golden_lockstep, group_starts, scan_basins
@@ -237,8 +237,10 @@ def search_swivel(
     flat = _flat(poses)
     n = flat.shape[0]
 
+    prepared = PreparedIK(arm, flat)  # the pose-level IK, once for every evaluation
+
     def f(phi: np.ndarray, idx: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        ik = solve_ik(arm, WristPose(flat.rotation[idx], flat.position[idx]), phi)
+        ik = prepared.solve(phi, idx)
         c = np.asarray(cost.total(ik.angles), dtype=float)
         # a sliver of violation narrower than the feasible-arc sampling counts as +inf
         return np.where(ik.reachable & limits.contains(ik.angles), c, np.inf), ik.angles
@@ -274,7 +276,7 @@ def search_swivel(
     names = getattr(cost, "term_names", None) or tuple(cost.terms(np.zeros(7)))
     terms = {k: np.full(n, np.nan) for k in names}
     if cand.size:
-        ik = solve_ik(arm, WristPose(flat.rotation[cand], flat.position[cand]), phi[cand])
+        ik = prepared.solve(phi[cand], cand)
         angles[cand], elbow[cand] = ik.angles, ik.elbow
         for k, val in cost.terms(ik.angles).items():
             terms[k][cand] = val

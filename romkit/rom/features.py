@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from romkit.arm.angles import mirror_rotations, segment_rotations_from_arm_angles
+from romkit.arm.angles import mirror_rotations
 from romkit.arm.rig import ArmRig
 from romkit.arm.take import arm_trajectory_from_motion, resolve_arm_rig
 from romkit.io.hierarchy import Skeleton
@@ -46,13 +46,14 @@ def _relative(r_up: np.ndarray, r_fo: np.ndarray, r_ha: np.ndarray) -> dict[str,
         "elbow": np.swapaxes(r_up, -1, -2) @ r_fo,
         "wrist": np.swapaxes(r_fo, -1, -2) @ r_ha,
     }
-    out = {}
-    for k, m in mats.items():
-        flat = m.reshape(-1, 3, 3)
-        # scipy 1.15 and older have no empty Rotation: no frames give no quaternions
-        q = Rotation.from_matrix(flat).as_quat() if len(flat) else np.zeros((0, 4))
-        out[k] = q.reshape(m.shape[:-2] + (4,))
-    return out
+    # one conversion for the three joints (most of its cost is per call, not per matrix)
+    flat = np.concatenate([m.reshape(-1, 3, 3) for m in mats.values()])
+    # scipy 1.15 and older have no empty Rotation: no frames give no quaternions
+    q = Rotation.from_matrix(flat).as_quat() if len(flat) else np.zeros((0, 4))
+    return {
+        k: part.reshape(m.shape[:-2] + (4,))
+        for (k, m), part in zip(mats.items(), np.split(q, 3), strict=True)
+    }
 
 
 def arm_joint_quaternions(
@@ -74,9 +75,37 @@ def arm_joint_quaternions(
 
 
 def arm_joint_quaternions_from_angles(v: np.ndarray) -> dict[str, np.ndarray]:
-    """The same joint rotations for anatomical angles `v` of shape (..., 7)."""
-    r_up, r_fo, r_ha = segment_rotations_from_arm_angles(v, "left")  # side frame
-    return _relative(r_up, r_fo, r_ha)
+    """The same joint rotations for anatomical angles `v` of shape (..., 7).
+
+    Each joint's rotation is a product of elementary rotations of its angles (side
+    frame, `romkit.arm.angles.segment_rotations_from_arm_angles`): shoulder
+    ``Rx(-v0) Rz(v1) Ry(-v2)``, elbow ``Rx(-v3) Ry(-v4)``, wrist ``Rx(-v6) Rz(-v5)``.
+    Their quaternions are multiplied out in closed form from the half angles (a few
+    elementwise products, ~8x faster than the matrices and `Rotation.from_matrix`, which
+    is what the naturalness cost evaluates in every step of the swivel search); a test
+    pins them to scipy's. Same rotations as `arm_joint_quaternions` (``q`` or ``-q``).
+
+    Returns
+    -------
+    dict of str to ndarray, shape (..., 4)
+        Scalar-last quaternions keyed by `ARM_JOINTS`.
+    """
+    v = np.asarray(v, dtype=float)
+    if v.shape[-1:] != (7,):
+        raise ValueError(f"Expected `v` to have shape (..., 7), got {v.shape}")
+    c, s = np.cos(0.5 * v), np.sin(0.5 * v)
+    # scalar-last elementary quaternions: about x (s, 0, 0, c), y (0, s, 0, c), z (0, 0, s, c)
+    # shoulder: qx(-v0) qz(v1) = (sa cb, -sa sb, ca sb, ca cb), then times qy(-v2)
+    sa, ca, sb, cb, sg, cg = -s[..., 0], c[..., 0], s[..., 1], c[..., 1], -s[..., 2], c[..., 2]
+    x, y, z, w = sa * cb, -sa * sb, ca * sb, ca * cb
+    shoulder = np.stack([x * cg - z * sg, y * cg + w * sg, z * cg + x * sg, w * cg - y * sg], -1)
+    # elbow: qx(-v3) qy(-v4) = (sa cg, ca sg, sa sg, ca cg)
+    sa, ca, sg, cg = -s[..., 3], c[..., 3], -s[..., 4], c[..., 4]
+    elbow = np.stack([sa * cg, ca * sg, sa * sg, ca * cg], -1)
+    # wrist: qx(-v6) qz(-v5) = (sa cb, -sa sb, ca sb, ca cb)
+    sa, ca, sb, cb = -s[..., 6], c[..., 6], -s[..., 5], c[..., 5]
+    wrist = np.stack([sa * cb, -sa * sb, ca * sb, ca * cb], -1)
+    return {"shoulder": shoulder, "elbow": elbow, "wrist": wrist}
 
 
 def bone_axis(skeleton: Skeleton, joint: int) -> np.ndarray:

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from romkit.arm.score import DEFAULT_WEIGHTS
+from romkit.arm.costs import DEFAULT_WEIGHTS
 from romkit.arm.swivel_cost import DENSITY_CHOICES, LIMIT_CHOICES
 from romkit.scene.schema import UNIT_SCALE, Checker, item, show, sub
 from romkit.scene.specs import (

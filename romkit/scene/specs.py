@@ -316,7 +316,7 @@ class CostSpec(_Spec):
     preset : {"marler2009", "seed"}
         Discomfort form.
     weights : dict of str to float
-        Every term of `romkit.arm.score.DEFAULT_WEIGHTS`; terms not given in the scene
+        Every term of `romkit.arm.costs.DEFAULT_WEIGHTS`; terms not given in the scene
         keep their default.
     density : {"auto", "factorised", "joint"}
         The density term (`romkit.arm.swivel_cost.resolve_density_kind`).
