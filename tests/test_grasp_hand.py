@@ -91,6 +91,37 @@ def test_forward_and_segments_are_vectorised():
         h.forward(np.zeros(7))
 
 
+def test_forward_is_the_product_of_each_digits_rotations():
+    """Against the chain built joint by joint: base frame, abduction about x, the thumb's
+    conjunct twist about y, then each flexion about z, each bone along the new -y."""
+    from romkit.arm.angles import rotation_x, rotation_y, rotation_z
+    from romkit.grasp import hand_data as hd
+
+    rng = np.random.default_rng(4)
+    for side in ("left", "right"):
+        h = HandModel.from_stature(1.68, side=side)
+        lo, hi = h.limits
+        a = rng.uniform(lo - 0.3, hi + 0.3, size=(50, 20))  # beyond the limits too
+        pose = h.forward(a)
+        base_p, base_R, lengths = h._geo[0], h._geo[1], h._geo[2]
+        m = h.mirror
+        for d, digit in enumerate(hd.DIGITS):
+            q = a[:, 4 * d : 4 * d + 4]
+            R = base_R[d] @ rotation_x(hd.ABDUCTION_SIGN[digit] * q[:, 0])
+            if d == 0:
+                R = R @ rotation_y(hd.THUMB_CONJUNCT_ROTATION * q[:, 0])
+            p = np.broadcast_to(base_p[d], (50, 3))
+            np.testing.assert_allclose(pose.points[:, d, 0], p * m, atol=1e-15)
+            for k in range(3):
+                R = R @ rotation_z(-q[:, k + 1])
+                p = p - R[:, :, 1] * lengths[d, k]
+                np.testing.assert_allclose(pose.points[:, d, k + 1], p * m, atol=1e-15)
+                np.testing.assert_allclose(
+                    pose.rotations[:, d, k], R * m[:, None] * m[None, :], atol=1e-15
+                )
+        np.testing.assert_array_equal(h.fingertips(a), pose.points[:, :, 3])
+
+
 def test_dip_coupling_and_angle_names():
     h = HandModel()
     a = h.angles({"index_pip_flexion": 0.9}, couple_dip=True)

@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
-from romkit.grasp.contact import segment_distance
+from romkit.grasp.contact import segment_distance, segment_signed_distance
 from romkit.grasp.primitives import Box, Capsule, Cylinder, Sphere, primitive_from_dict
 
 BOX_R = Rotation.from_euler("xyz", [20, -35, 50], degrees=True).as_matrix()
@@ -203,3 +203,7 @@ def test_segment_distance_against_dense_sampling(kind):
     assert np.all(dense - d <= 2 * np.linalg.norm(b - a, axis=-1) / 4000 + 1e-12)  # grid step
     np.testing.assert_allclose(shape.signed_distance(on_seg) - 0.008, d, atol=1e-15)
     assert np.all(np.abs(shape.signed_distance(on_surf)) < 1e-12)
+    # the distance-only evaluation (finger closing's) is the same number, in any shape
+    only = segment_signed_distance(shape, a.reshape(4, 10, 3), b.reshape(4, 10, 3), 0.008)
+    assert only.shape == (4, 10)
+    np.testing.assert_array_equal(only.ravel(), d)
