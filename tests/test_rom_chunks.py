@@ -76,3 +76,39 @@ def test_a_fit_computes_one_fk_per_take(monkeypatch):
     assert chunks.shares_one_fk(read_bvh(path))
     assert [s for s in sizes if s > 1] == [n], sizes  # single frames: the arm models
     assert got.swivel is not None and got.swivel[1].size > n  # both arms' swivel data
+
+
+def test_a_long_take_fits_each_arms_rig_once(monkeypatch):
+    # A take over the shared-FK budget, in chunks: the swivel data reuses the samples'
+    # rigs and T-pose frames, so each arm's twist fit (two passes over the take) and the
+    # T-pose scan run once; the result is the one-FK result.
+    import romkit.arm.take as arm_take
+    import romkit.rom.swivel_data as swivel_data
+
+    path = shared("cmu/01_01.bvh")
+    ref = dataset.samples_from_file(path, swivel=True)
+    n = read_bvh(path).n_frames
+    monkeypatch.setattr(chunks, "FRAME_CHUNK", n // 5 + 1)
+    monkeypatch.setattr(chunks, "SHARED_JOINTS", 1)  # no shared whole-take FK
+    calls = {"rig": 0, "tpose": 0}
+
+    def counting(key, fn):
+        def wrapped(*args, **kwargs):
+            calls[key] += 1
+            return fn(*args, **kwargs)
+
+        return wrapped
+
+    rig_fit = counting("rig", arm_take.arm_rig_from_motion)
+    monkeypatch.setattr(arm_take, "arm_rig_from_motion", rig_fit)  # resolve_arm_rig's
+    monkeypatch.setattr(dataset, "arm_rig_from_motion", rig_fit)
+    tpose = counting("tpose", dataset.inserted_tpose_frames)
+    monkeypatch.setattr(dataset, "inserted_tpose_frames", tpose)
+    monkeypatch.setattr(swivel_data, "inserted_tpose_frames", tpose)
+    got = dataset.samples_from_file(path, swivel=True)
+    assert calls == {"rig": 2, "tpose": 1}  # both arms, one scan
+    assert set(got.rigs) == {"left", "right"}
+    np.testing.assert_allclose(got.angles, ref.angles, rtol=0, atol=1e-10)
+    assert got.swivel is not None and ref.swivel is not None
+    np.testing.assert_allclose(got.swivel[0], ref.swivel[0], rtol=0, atol=1e-10)
+    np.testing.assert_allclose(got.swivel[1], ref.swivel[1], rtol=0, atol=1e-10)

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from romkit.arm.rig import ArmRig
 from romkit.arm.take import arm_angles_from_motion, arm_chains_from_motion, arm_rig_from_motion
 from romkit.io.kinematics import Pose, forward_kinematics
 from romkit.io.motion import Motion
@@ -45,6 +46,9 @@ class TakeSamples:
         Bone axes of joints other than `ARM_JOINTS` (whose axis is the distal axis).
     swivel : tuple of ndarray, optional
         ``(X (m, 12), phi (m,))`` of `romkit.rom.swivel_data` when asked for.
+    rigs : dict of str to ArmRig
+        Of one take: the rig of each arm used (its twist fitted to the frames used), for
+        more stages on the same take (the swivel data); empty after `merge_samples`.
     """
 
     sources: list[dict] = field(default_factory=list)
@@ -55,6 +59,7 @@ class TakeSamples:
     notes: list[str] = field(default_factory=list)
     axes: dict[str, np.ndarray] = field(default_factory=dict)
     swivel: tuple[np.ndarray, np.ndarray] | None = None
+    rigs: dict[str, ArmRig] = field(default_factory=dict)
 
     @property
     def n_samples(self) -> int:
@@ -127,6 +132,7 @@ def samples_from_motion(
     joints = {k: np.empty((n_rows, 4)) for k in ARM_JOINTS}
     roles: dict[str, dict[str, str | None]] = {}
     used = {}
+    rigs = {}
     row = 0
     for side in sides:
         if side not in chains:
@@ -143,6 +149,7 @@ def samples_from_motion(
             row += m.n_frames
         roles[side] = arm_rig.chain.names(motion.skeleton)
         used[side] = used_motion.n_frames
+        rigs[side] = arm_rig
     axes = {}
     for jname in extra_joints:
         if jname not in motion.skeleton:
@@ -159,7 +166,7 @@ def samples_from_motion(
         "sides": list(used),
         "joints": roles,
     }
-    return TakeSamples([src], angles, joints, notes, axes)
+    return TakeSamples([src], angles, joints, notes, axes, rigs=rigs)
 
 
 def samples_from_file(
@@ -202,9 +209,11 @@ def samples_from_file(
         from romkit.rom.swivel_data import swivel_samples_from_motion
 
         used = tuple(samples.sources[0]["sides"]) if samples.sources else ()
+        # the samples' rigs and dropped frames: neither twist fit nor T-pose scan again
         samples.swivel = swivel_samples_from_motion(
-            motion, used, rig=mapping, calibration=calibration, pose=full
-        )
+            motion, used, rig=mapping, calibration=calibration, pose=full, rigs=samples.rigs,
+            dropped=samples.sources[0]["dropped"] if samples.sources and drop_tpose else None,
+        )  # fmt: skip
     return samples
 
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from romkit.arm.rig import ArmRig
 from romkit.arm.swivel_cost import pose_features
 from romkit.arm.take import resolve_arm_rig
 from romkit.io.kinematics import Pose
@@ -33,6 +34,8 @@ def swivel_samples_from_motion(
     rig=None,
     calibration: Calibration | None = None,
     pose: Pose | None = None,
+    rigs: dict[str, ArmRig] | None = None,
+    dropped: list[int] | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Pose features and swivel angles of a take's arms, both sides pooled.
 
@@ -46,6 +49,10 @@ def swivel_samples_from_motion(
     pose : Pose, optional
         The whole take's forward kinematics with rotations, if already computed: then
         the frames are one chunk with it.
+    rigs : dict of str to ArmRig, optional
+        Already fitted rigs per side (``TakeSamples.rigs``); they win over `rig`.
+    dropped : list of int, optional
+        The take's inserted T-pose frames, if already found (`inserted_tpose_frames`).
 
     Returns
     -------
@@ -53,14 +60,17 @@ def swivel_samples_from_motion(
     phi : ndarray, shape (n,)
         Radians.
     """
-    keep = np.setdiff1d(np.arange(motion.n_frames), inserted_tpose_frames(motion))
+    dropped = inserted_tpose_frames(motion) if dropped is None else dropped
+    keep = np.setdiff1d(np.arange(motion.n_frames), dropped)
     X = np.empty((keep.size * len(sides), 12))  # filled in place: no concatenated copy
     phi = np.empty(X.shape[0])
     n = 0
     for side in sides:
         if not keep.size:
             break
-        arm_rig = resolve_arm_rig(motion, side, rig, calibration=calibration, pose=pose)
+        arm_rig = (rigs or {}).get(side) or resolve_arm_rig(
+            motion, side, rig, calibration=calibration, pose=pose
+        )
         # chunks of frames, each placed by the same reference frame: only the features
         # and angles are kept, never the whole take's recorded swivel
         step = keep.size if pose is not None else chunks.FRAME_CHUNK
