@@ -33,6 +33,7 @@ import itertools
 import numpy as np
 
 from romkit.grasp._checks import check_points
+from romkit.grasp.primitive_base import _excess_distance
 from romkit.grasp.primitives import Primitive
 
 __all__ = ["closest_segment_parameter", "segment_distance", "segment_signed_distance"]
@@ -76,13 +77,15 @@ def _box_line(box, start, end):
 
 
 def _box_f(box, line, t):
-    """The box's signed distance at parameters `t` (..., m) of segments `line` (box axes)."""
+    """The box's signed distance at parameters `t` (..., m) of segments `line` (box axes).
+
+    `Box.signed_distance`'s formula, axis by axis on contiguous (..., m) arrays.
+    """
     x0, x1 = line
     h = box.half_extents
-    d = [np.abs(x0[i][..., None] + t * x1[i][..., None]) - h[i] for i in range(3)]
-    m = np.maximum(np.maximum(d[0], d[1]), d[2])
-    o = [np.maximum(di, 0.0) for di in d]
-    return np.sqrt(o[0] * o[0] + o[1] * o[1] + o[2] * o[2]) + np.minimum(m, 0.0)
+    return _excess_distance(
+        *(np.abs(x0[i][..., None] + t * x1[i][..., None]) - h[i] for i in range(3))
+    )
 
 
 def _box_candidates(box, line):
@@ -155,16 +158,12 @@ def _cylinder_f(cyl, line, t):
     """The cylinder's signed distance at parameters `t` (..., m) of segments `line`.
 
     From the axial coordinate and the radial distance along the segment (`_axial_line`),
-    without forming the points: ``max(dx, dy)`` inside, the norm of the positive parts
-    outside, with ``dx = r - R`` and ``dy = |h| - H/2``.
+    without forming the points: `Cylinder.signed_distance`'s formula on ``r - R`` and
+    ``|h| - H/2``.
     """
     h0, h1, aa, ab, bb = (v[..., None] for v in line)
     r = np.sqrt(np.maximum((aa * t + 2.0 * ab) * t + bb, 0.0))
-    dx = r - cyl.radius
-    dy = np.abs(h0 + h1 * t) - cyl.height / 2
-    ox, oy = np.maximum(dx, 0.0), np.maximum(dy, 0.0)
-    # sqrt of the squares, not np.hypot (10x slower; no overflow at these magnitudes)
-    return np.minimum(np.maximum(dx, dy), 0.0) + np.sqrt(ox * ox + oy * oy)
+    return _excess_distance(r - cyl.radius, np.abs(h0 + h1 * t) - cyl.height / 2)
 
 
 def _rim_newton(cyl, line, t):
@@ -200,9 +199,15 @@ def _clean(t):
     return np.clip(np.where(np.isfinite(t), t, 0.0), 0.0, 1.0)
 
 
+def _points(start, end) -> tuple[np.ndarray, np.ndarray]:
+    return np.broadcast_arrays(check_points(start, "start"), check_points(end, "end"))
+
+
 def _parameter_and_value(primitive: Primitive, start, end):
-    """`closest_segment_parameter` and the primitive's signed distance there, each (...)."""
-    start, end = np.broadcast_arrays(check_points(start, "start"), check_points(end, "end"))
+    """`closest_segment_parameter` and the primitive's signed distance there, each (...).
+
+    `start`, `end`: checked and broadcast (`_points`).
+    """
     if primitive.kind in ("sphere", "capsule"):
         if primitive.kind == "sphere":
             t = _segment_point_t(start, end, primitive.center)
@@ -237,7 +242,7 @@ def closest_segment_parameter(primitive: Primitive, start: np.ndarray, end: np.n
     ndarray, shape (...)
         Parameter ``t`` in [0, 1]: the point ``start + t (end - start)``.
     """
-    return _parameter_and_value(primitive, start, end)[0]
+    return _parameter_and_value(primitive, *_points(start, end))[0]
 
 
 def segment_signed_distance(primitive: Primitive, start, end, radius):
@@ -261,7 +266,8 @@ def segment_signed_distance(primitive: Primitive, start, end, radius):
     ndarray, shape (...)
         Metres; negative for an overlap (minus the penetration depth of the axis).
     """
-    return _parameter_and_value(primitive, start, end)[1] - np.asarray(radius, dtype=float)
+    f = _parameter_and_value(primitive, *_points(start, end))[1]
+    return f - np.asarray(radius, dtype=float)
 
 
 def segment_distance(primitive: Primitive, start, end, radius):
@@ -284,7 +290,7 @@ def segment_distance(primitive: Primitive, start, end, radius):
     on_surface : ndarray, shape (..., 3)
         Its closest point on the primitive's surface: the contact point.
     """
-    start, end = np.broadcast_arrays(check_points(start, "start"), check_points(end, "end"))
+    start, end = _points(start, end)
     t, f = _parameter_and_value(primitive, start, end)
     on_segment = start + t[..., None] * (end - start)
     return f - np.asarray(radius, dtype=float), on_segment, primitive.closest_point(on_segment)

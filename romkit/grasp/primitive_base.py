@@ -27,6 +27,19 @@ def _norm(v: np.ndarray) -> np.ndarray:
     return np.sqrt(x * x + y * y + z * z)
 
 
+def _excess_distance(*d: np.ndarray) -> np.ndarray:
+    """Signed distance to a box-like region from the excesses ``d_i`` over its half sizes.
+
+    ``d_i = |x_i| - h_i`` per axis (a box's three; a capped cylinder's radial and axial
+    ones): the norm of the positive parts outside, the largest (negative) one inside.
+    """
+    m, sq = d[0], np.maximum(d[0], 0.0) ** 2
+    for di in d[1:]:
+        m = np.maximum(m, di)
+        sq = sq + np.maximum(di, 0.0) ** 2
+    return np.sqrt(sq) + np.minimum(m, 0.0)
+
+
 def _unit_or(v: np.ndarray, fallback: np.ndarray) -> np.ndarray:
     n = _norm(v)[..., None]
     return np.where(n > _EPS, v / np.maximum(n, _EPS), fallback)

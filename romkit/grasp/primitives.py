@@ -55,6 +55,7 @@ from romkit.grasp.primitive_base import (
     KINDS,
     Primitive,
     _bounded,
+    _excess_distance,
     _finish_normal,
     _norm,
     _reference,
@@ -152,10 +153,7 @@ class Cylinder(_Axial):
         d = check_points(points) - self.center
         h = d @ self.axis
         r = np.sqrt(np.maximum(_norm(d) ** 2 - h * h, 0.0))
-        dx, dy = r - self.radius, np.abs(h) - self.height / 2
-        return np.minimum(np.maximum(dx, dy), 0.0) + np.hypot(
-            np.maximum(dx, 0.0), np.maximum(dy, 0.0)
-        )
+        return _excess_distance(r - self.radius, np.abs(h) - self.height / 2)
 
     def _closest(self, p):
         h, r, rhat, dx, dy = self._parts(p)
@@ -285,8 +283,7 @@ class Box(Primitive):
 
     def signed_distance(self, points):
         d = np.abs(self._local(check_points(points))) - self.half_extents
-        m = np.maximum(np.maximum(d[..., 0], d[..., 1]), d[..., 2])
-        return _norm(np.maximum(d, 0.0)) + np.minimum(m, 0.0)
+        return _excess_distance(d[..., 0], d[..., 1], d[..., 2])
 
     def _closest(self, p):
         q = self._local(p)
